@@ -1,0 +1,1 @@
+//! Ride analysis (placeholder: being written).

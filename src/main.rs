@@ -1,0 +1,4 @@
+//! The `mta` command-line tool.
+fn main() {
+    println!("mta: under construction");
+}
