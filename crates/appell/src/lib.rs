@@ -1,4 +1,26 @@
 //! Gibbs–Appell multibody dynamics (work in progress; see the crate guide once written).
 #![deny(missing_docs)]
 
+pub mod builder;
+pub mod dynamics;
+pub mod error;
+pub mod inertia;
 pub mod integrate;
+pub mod joint;
+pub mod kinematics;
+pub mod model;
+pub mod spatial;
+pub mod state;
+pub mod structural;
+#[cfg(feature = "urdf")]
+pub mod urdf;
+pub mod workspace;
+
+pub use builder::{ModelBuilder, WORLD};
+pub use error::{DynamicsError, ElementKind, InertiaViolation, ModelError, PlacementViolation};
+pub use inertia::Inertia;
+pub use joint::JointKind;
+pub use model::{Body, BodyId, Frame, FrameId, Joint, Model};
+pub use spatial::{Force, Mat3, Motion, SpatialInertia, Transform, Vec3};
+pub use state::State;
+pub use workspace::Workspace;

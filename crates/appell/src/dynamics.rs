@@ -1,0 +1,457 @@
+//! Holonomic dynamics of the tree: mass matrix (CRBA), bias and inverse dynamics (RNEA),
+//! forward dynamics (ABA, and CRBA + Cholesky), energies.
+//!
+//! All quantities are in world axes about the workspace's reference point. The equations of
+//! motion of the unconstrained tree are
+//! $$M(q)\,\dot u + h(q, u) = \tau,$$
+//! where, in the Gibbs–Appell form of the paper's eq. (10),
+//! $M = \sum_i W_{C,i}^T m_i W_{C,i} + W_{\omega,i}^T J_i W_{\omega,i}$ and
+//! $h = \sum_i W_{C,i}^T m_i (a^0_{C_i} - g) + W_{\omega,i}^T (J_i \varepsilon^0_i + \omega_i \times J_i \omega_i) - \sum_e W_{P,e}^T P_e$.
+//! The recursive algorithms below compute the same quantities in $O(n\,d)$ (CRBA) and $O(n)$
+//! (RNEA, ABA) operations ($d$: depth of the tree) instead of forming the sums;
+//! [`structural`](crate::structural) forms the sums and the tests check that both agree.
+
+use nalgebra::{Const, DVector, Matrix6, SMatrix, Vector6};
+
+use crate::error::{DynamicsError, check_input};
+use crate::kinematics::{update_kinematics, update_positions};
+use crate::model::Model;
+use crate::spatial::{Force, Motion, SpatialInertia, Vec3};
+use crate::workspace::Workspace;
+
+#[inline]
+fn m6(m: &Motion) -> Vector6<f64> {
+    Vector6::new(
+        m.angular.x,
+        m.angular.y,
+        m.angular.z,
+        m.linear.x,
+        m.linear.y,
+        m.linear.z,
+    )
+}
+
+#[inline]
+fn f6(f: &Force) -> Vector6<f64> {
+    Vector6::new(
+        f.angular.x,
+        f.angular.y,
+        f.angular.z,
+        f.linear.x,
+        f.linear.y,
+        f.linear.z,
+    )
+}
+
+#[inline]
+fn force_of(v: &Vector6<f64>) -> Force {
+    Force::new(Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]))
+}
+
+#[inline]
+fn motion_of(v: &Vector6<f64>) -> Motion {
+    Motion::new(Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]))
+}
+
+#[inline]
+fn jac_col(ws: &Workspace, k: usize) -> Motion {
+    let c = ws.jac.column(k);
+    Motion::new(Vec3::new(c[0], c[1], c[2]), Vec3::new(c[3], c[4], c[5]))
+}
+
+/// Joint-space mass matrix by the composite-rigid-body algorithm on the current positions:
+/// $M_{jk} = J_j^T I^c_{i(k)} J_k$ for $j$ an ancestor column of $k$, with the composite
+/// inertia $I^c_i$ of the subtree of body $i$ (Featherstone 2008, §6.2).
+///
+/// Precondition: [`update_positions`] or [`update_kinematics`] at the configuration.
+/// Output: [`Workspace::mass_matrix`] (full symmetric). Allocation-free.
+pub fn crba<'w>(model: &Model, ws: &'w mut Workspace) -> &'w nalgebra::DMatrix<f64> {
+    let nb = model.n_bodies();
+    ws.composite[..nb].copy_from_slice(&ws.inertia_w[..nb]);
+    for i in (0..nb).rev() {
+        if let Some(p) = model.bodies[i].parent {
+            let ci = ws.composite[i];
+            ws.composite[p.0] += ci;
+        }
+    }
+    for i in 0..nb {
+        let j = &model.bodies[i].joint;
+        for k in j.u_index..j.u_index + j.nu() {
+            let f = ws.composite[i].mul_motion(&jac_col(ws, k));
+            let mut a = Some(crate::BodyId(i));
+            while let Some(anc) = a {
+                let ja = &model.bodies[anc.0].joint;
+                for l in ja.u_index..ja.u_index + ja.nu() {
+                    let mlk = jac_col(ws, l).dot(&f);
+                    ws.mass[(l, k)] = mlk;
+                    ws.mass[(k, l)] = mlk;
+                }
+                a = model.bodies[anc.0].parent;
+            }
+        }
+    }
+    &ws.mass
+}
+
+/// Recursive Newton–Euler pass on the current kinematics: joint forces for accelerations
+/// `udot` (`None`: zero), with or without gravity and the velocity terms, including the
+/// external forces of the workspace. Writes into `out`.
+fn rnea_into(
+    model: &Model,
+    ws: &mut Workspace,
+    udot: Option<&[f64]>,
+    gravity: bool,
+    velocity: bool,
+    out: Out,
+) {
+    let nb = model.n_bodies();
+    let a_world = if gravity {
+        Motion::new(Vec3::zeros(), -model.gravity)
+    } else {
+        Motion::zero()
+    };
+    for i in 0..nb {
+        let b = &model.bodies[i];
+        let mut a = match b.parent {
+            Some(p) => ws.acc[p.0],
+            None => a_world,
+        };
+        if velocity {
+            a += ws.bias_acc[i];
+        }
+        if let Some(ud) = udot {
+            let j = &b.joint;
+            for k in j.u_index..j.u_index + j.nu() {
+                a += jac_col(ws, k).scale(ud[k]);
+            }
+        }
+        ws.acc[i] = a;
+        let inertia = &ws.inertia_w[i];
+        let mut f = inertia.mul_motion(&a);
+        if velocity {
+            let v = ws.vel[i];
+            f += v.cross_force(&inertia.mul_motion(&v));
+        }
+        if velocity || udot.is_some() {
+            f -= ws.ext_about_origin(i);
+        }
+        ws.force[i] = f;
+    }
+    for i in (0..nb).rev() {
+        let b = &model.bodies[i];
+        let f = ws.force[i];
+        for k in b.joint.u_index..b.joint.u_index + b.joint.nu() {
+            let t = jac_col(ws, k).dot(&f);
+            match out {
+                Out::Bias => ws.h[k] = t,
+                Out::Gravity => ws.gravity_tau[k] = t,
+                Out::Tau => ws.tau[k] = t,
+            }
+        }
+        if let Some(p) = b.parent {
+            ws.force[p.0] += f;
+        }
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Out {
+    Bias,
+    Gravity,
+    Tau,
+}
+
+/// Bias forces $h(q, u) = C(q, u)\,u + g(q) - \sum_e W_{P,e}^T P_e$ (inverse dynamics at
+/// $\dot u = 0$, including the workspace's external forces) by RNEA.
+///
+/// Preconditions: `q`, `u` of the model's sizes, finite. Output: [`Workspace::bias`].
+/// Allocation-free.
+pub fn bias<'w>(
+    model: &Model,
+    ws: &'w mut Workspace,
+    q: &[f64],
+    u: &[f64],
+) -> Result<&'w DVector<f64>, DynamicsError> {
+    update_kinematics(model, ws, q, u)?;
+    rnea_into(model, ws, None, true, true, Out::Bias);
+    Ok(&ws.h)
+}
+
+/// Bias forces on the current kinematics (no kinematics update).
+pub fn bias_current<'w>(model: &Model, ws: &'w mut Workspace) -> &'w DVector<f64> {
+    rnea_into(model, ws, None, true, true, Out::Bias);
+    &ws.h
+}
+
+/// Generalized gravity $g(q) = -\sum_i W_{C,i}^T m_i\, \mathbf g$ (inverse dynamics at zero
+/// velocity and acceleration, external forces excluded). Output: [`Workspace::gravity_forces`].
+pub fn gravity<'w>(
+    model: &Model,
+    ws: &'w mut Workspace,
+    q: &[f64],
+) -> Result<&'w DVector<f64>, DynamicsError> {
+    update_positions(model, ws, q)?;
+    rnea_into(model, ws, None, true, false, Out::Gravity);
+    Ok(&ws.gravity_tau)
+}
+
+/// Inverse dynamics $\tau = M \dot u + h$ by RNEA (Featherstone 2008, §5.3).
+/// Output: [`Workspace::tau`]. Allocation-free.
+pub fn inverse_dynamics<'w>(
+    model: &Model,
+    ws: &'w mut Workspace,
+    q: &[f64],
+    u: &[f64],
+    udot: &[f64],
+) -> Result<&'w DVector<f64>, DynamicsError> {
+    check_input("udot", udot, model.nu())?;
+    update_kinematics(model, ws, q, u)?;
+    rnea_into(model, ws, Some(udot), true, true, Out::Tau);
+    Ok(&ws.tau)
+}
+
+/// Mass matrix at `q` (kinematics + [`crba`]).
+pub fn mass_matrix<'w>(
+    model: &Model,
+    ws: &'w mut Workspace,
+    q: &[f64],
+) -> Result<&'w nalgebra::DMatrix<f64>, DynamicsError> {
+    update_positions(model, ws, q)?;
+    Ok(crba(model, ws))
+}
+
+/// Forward dynamics $\dot u = M^{-1}(\tau - h)$ by the articulated-body algorithm
+/// (Featherstone 2008, §7.3), in world axes, $O(n)$. Includes the workspace's external forces.
+///
+/// Preconditions: inputs of the model's sizes, finite; every joint's articulated inertia
+/// invertible (no massless leaf bodies). Output: [`Workspace::udot`]. Allocation-free.
+pub fn forward_dynamics<'w>(
+    model: &Model,
+    ws: &'w mut Workspace,
+    q: &[f64],
+    u: &[f64],
+    tau: &[f64],
+) -> Result<&'w DVector<f64>, DynamicsError> {
+    check_input("tau", tau, model.nu())?;
+    update_kinematics(model, ws, q, u)?;
+    aba_current(model, ws, tau)?;
+    Ok(&ws.udot)
+}
+
+/// The articulated-body algorithm on the current kinematics.
+pub fn aba_current(model: &Model, ws: &mut Workspace, tau: &[f64]) -> Result<(), DynamicsError> {
+    let nb = model.n_bodies();
+    for i in 0..nb {
+        let inertia = ws.inertia_w[i];
+        ws.art[i] = inertia.to_matrix();
+        let v = ws.vel[i];
+        let mut p = v.cross_force(&inertia.mul_motion(&v));
+        p -= ws.ext_about_origin(i);
+        ws.pa[i] = p;
+    }
+    for i in (0..nb).rev() {
+        let nu = model.bodies[i].joint.nu();
+        let ok = match nu {
+            1 => aba_backward::<1>(model, ws, i, tau),
+            3 => aba_backward::<3>(model, ws, i, tau),
+            6 => aba_backward::<6>(model, ws, i, tau),
+            _ => unreachable!("joints have 1, 3 or 6 velocities"),
+        };
+        if !ok {
+            return Err(DynamicsError::SingularInertia {
+                joint: model.bodies[i].joint.name.clone(),
+            });
+        }
+    }
+    let a_world = Motion::new(Vec3::zeros(), -model.gravity);
+    for i in 0..nb {
+        let nu = model.bodies[i].joint.nu();
+        match nu {
+            1 => aba_forward::<1>(model, ws, i, a_world),
+            3 => aba_forward::<3>(model, ws, i, a_world),
+            _ => aba_forward::<6>(model, ws, i, a_world),
+        }
+    }
+    Ok(())
+}
+
+fn aba_backward<const N: usize>(model: &Model, ws: &mut Workspace, i: usize, tau: &[f64]) -> bool {
+    let b = &model.bodies[i];
+    let k0 = b.joint.u_index;
+    let s: SMatrix<f64, 6, N> = ws.jac.fixed_view::<6, N>(0, k0).into_owned();
+    let ia = ws.art[i];
+    let u: SMatrix<f64, 6, N> = ia * s;
+    let d: SMatrix<f64, N, N> = s.transpose() * u;
+    let Some(dinv) = invert_spd::<N>(&d) else {
+        return false;
+    };
+    let p = f6(&ws.pa[i]);
+    let mut uu = SMatrix::<f64, N, 1>::zeros();
+    for k in 0..N {
+        uu[k] = tau[k0 + k] - s.column(k).dot(&p);
+        ws.aba_uu[k0 + k] = uu[k];
+    }
+    ws.aba_u.fixed_view_mut::<6, N>(0, k0).copy_from(&u);
+    ws.aba_dinv[i].fixed_view_mut::<N, N>(0, 0).copy_from(&dinv);
+    if let Some(parent) = b.parent {
+        let ud: SMatrix<f64, 6, N> = u * dinv;
+        let ia_a: Matrix6<f64> = ia - ud * u.transpose();
+        let c = ws.bias_acc[i];
+        let pa = p + ia_a * m6(&c) + ud * uu;
+        ws.art[parent.0] += ia_a;
+        ws.pa[parent.0] += force_of(&pa);
+    }
+    true
+}
+
+fn aba_forward<const N: usize>(model: &Model, ws: &mut Workspace, i: usize, a_world: Motion) {
+    let b = &model.bodies[i];
+    let k0 = b.joint.u_index;
+    let a_parent = match b.parent {
+        Some(p) => ws.acc[p.0],
+        None => a_world,
+    };
+    let a = m6(&(a_parent + ws.bias_acc[i]));
+    let u: SMatrix<f64, 6, N> = ws.aba_u.fixed_view::<6, N>(0, k0).into_owned();
+    let dinv: SMatrix<f64, N, N> = ws.aba_dinv[i].fixed_view::<N, N>(0, 0).into_owned();
+    let uu: SMatrix<f64, N, 1> = ws.aba_uu.fixed_rows::<N>(k0).into_owned();
+    let qdd = dinv * (uu - u.transpose() * a);
+    ws.udot.fixed_rows_mut::<N>(k0).copy_from(&qdd);
+    let s = ws.jac.fixed_view::<6, N>(0, k0);
+    ws.acc[i] = motion_of(&(a + s * qdd));
+}
+
+fn invert_spd<const N: usize>(d: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
+    if N == 1 {
+        let x = d[(0, 0)];
+        return (x > 0.0 && x.is_finite()).then(|| SMatrix::<f64, N, N>::from_element(1.0 / x));
+    }
+    nalgebra::Cholesky::<f64, Const<N>>::new(*d).map(|c| c.inverse())
+}
+
+/// Forward dynamics by CRBA and a Cholesky factorization of $M$, $O(n^3)$: the reference the
+/// ABA is checked against, and the route of the reduced (nonholonomic) equations.
+/// Output: [`Workspace::udot`]. Allocation-free.
+pub fn forward_dynamics_crba<'w>(
+    model: &Model,
+    ws: &'w mut Workspace,
+    q: &[f64],
+    u: &[f64],
+    tau: &[f64],
+) -> Result<&'w DVector<f64>, DynamicsError> {
+    check_input("tau", tau, model.nu())?;
+    update_kinematics(model, ws, q, u)?;
+    crba(model, ws);
+    rnea_into(model, ws, None, true, true, Out::Bias);
+    for k in 0..model.nu() {
+        ws.udot[k] = tau[k] - ws.h[k];
+    }
+    ws.chol.copy_from(&ws.mass);
+    cholesky_in_place(&mut ws.chol).ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
+    cholesky_solve(&ws.chol, &mut ws.udot);
+    Ok(&ws.udot)
+}
+
+/// In-place Cholesky factorization $A = L L^T$ (lower triangle of `a` overwritten by $L$);
+/// `None` when $A$ is not positive definite. Allocation-free.
+pub fn cholesky_in_place(a: &mut nalgebra::DMatrix<f64>) -> Option<()> {
+    let n = a.nrows();
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if d <= 0.0 || !d.is_finite() {
+            return None;
+        }
+        let l = d.sqrt();
+        a[(j, j)] = l;
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / l;
+        }
+    }
+    Some(())
+}
+
+/// Solves $L L^T x = b$ in place with the factor of [`cholesky_in_place`].
+pub fn cholesky_solve(l: &nalgebra::DMatrix<f64>, b: &mut DVector<f64>) {
+    let n = l.nrows();
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}
+
+/// Kinetic energy $T = \tfrac12 \sum_i v_i^T I_i v_i = \tfrac12 u^T M u$ on the current
+/// kinematics.
+pub fn kinetic_energy(model: &Model, ws: &Workspace) -> f64 {
+    (0..model.n_bodies())
+        .map(|i| 0.5 * ws.vel[i].dot(&ws.inertia_w[i].mul_motion(&ws.vel[i])))
+        .sum()
+}
+
+/// Potential energy of gravity $V = -\sum_i m_i\, \mathbf g \cdot c_i$ (zero at the world
+/// origin) on the current positions.
+pub fn potential_energy(model: &Model, ws: &Workspace) -> f64 {
+    model
+        .bodies
+        .iter()
+        .zip(&ws.com_w)
+        .map(|(b, c)| -b.inertia.mass * model.gravity.dot(c))
+        .sum()
+}
+
+/// Generalized force $W_P^T P$ of a force `force` (world axes) applied at the world point
+/// `point` of `body`, added into `out` (length nu). Precondition: current kinematics.
+pub fn add_point_force(
+    model: &Model,
+    ws: &Workspace,
+    body: crate::BodyId,
+    point: &Vec3,
+    force: &Vec3,
+    out: &mut [f64],
+) {
+    let w = Force::at_point(force, &(point - ws.origin));
+    add_wrench(model, ws, body, &w, out);
+}
+
+/// Generalized force of a torque (world axes) on `body`, added into `out`.
+pub fn add_torque(
+    model: &Model,
+    ws: &Workspace,
+    body: crate::BodyId,
+    torque: &Vec3,
+    out: &mut [f64],
+) {
+    add_wrench(model, ws, body, &Force::new(*torque, Vec3::zeros()), out);
+}
+
+fn add_wrench(model: &Model, ws: &Workspace, body: crate::BodyId, w: &Force, out: &mut [f64]) {
+    let mut a = Some(body);
+    while let Some(b) = a {
+        let j = &model.bodies[b.0].joint;
+        for k in j.u_index..j.u_index + j.nu() {
+            out[k] += jac_col(ws, k).dot(w);
+        }
+        a = model.bodies[b.0].parent;
+    }
+}
+
+/// Spatial inertia of body `i` in world axes about the reference point (current positions).
+pub fn world_inertia(ws: &Workspace, body: crate::BodyId) -> SpatialInertia {
+    ws.inertia_w[body.0]
+}

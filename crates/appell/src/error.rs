@@ -1,0 +1,226 @@
+//! Typed errors of model building and of the dynamics algorithms.
+
+use thiserror::Error;
+
+/// What is wrong with an inertia (see [`Inertia::validate`](crate::Inertia::validate)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum InertiaViolation {
+    /// A mass, centre-of-mass or inertia entry is NaN or infinite.
+    NonFinite,
+    /// The mass is negative.
+    NegativeMass,
+    /// A massless body has a nonzero rotational inertia.
+    MasslessWithInertia,
+    /// The inertia tensor is not symmetric.
+    NotSymmetric,
+    /// A principal moment is negative (the tensor is not positive semidefinite).
+    NotPositiveSemidefinite,
+    /// The principal moments violate the triangle inequality $I_1 + I_2 \ge I_3$.
+    TriangleInequality,
+}
+
+impl std::fmt::Display for InertiaViolation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::NonFinite => "non-finite mass, centre of mass or inertia",
+            Self::NegativeMass => "negative mass",
+            Self::MasslessWithInertia => "zero mass with a nonzero inertia tensor",
+            Self::NotSymmetric => "inertia tensor not symmetric",
+            Self::NotPositiveSemidefinite => "inertia tensor not positive semidefinite",
+            Self::TriangleInequality => "principal moments violate the triangle inequality",
+        })
+    }
+}
+
+/// The kind of named element an error refers to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ElementKind {
+    /// A body (link).
+    Body,
+    /// A joint.
+    Joint,
+    /// A named frame.
+    Frame,
+}
+
+impl std::fmt::Display for ElementKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Body => "body",
+            Self::Joint => "joint",
+            Self::Frame => "frame",
+        })
+    }
+}
+
+/// Errors found while validating a model in [`ModelBuilder::build`](crate::ModelBuilder::build).
+#[derive(Clone, Debug, PartialEq, Error)]
+#[non_exhaustive]
+pub enum ModelError {
+    /// Two elements of one kind share a name (bodies and frames share one name space).
+    #[error("duplicate {kind} name '{name}'")]
+    DuplicateName {
+        /// Kind of the second element.
+        kind: ElementKind,
+        /// The repeated name.
+        name: String,
+    },
+    /// An element has an empty name.
+    #[error("a {kind} has an empty name")]
+    EmptyName {
+        /// Kind of the element.
+        kind: ElementKind,
+    },
+    /// A joint or frame names a parent body that does not exist.
+    #[error("{kind} '{name}' refers to unknown parent body '{parent}'")]
+    UnknownParent {
+        /// Kind of the referring element.
+        kind: ElementKind,
+        /// Name of the referring element.
+        name: String,
+        /// The missing parent.
+        parent: String,
+    },
+    /// A joint names a child body that does not exist.
+    #[error("joint '{joint}' refers to unknown child body '{child}'")]
+    UnknownChild {
+        /// The joint.
+        joint: String,
+        /// The missing child.
+        child: String,
+    },
+    /// A body is the child of more than one joint.
+    #[error("body '{body}' is the child of two joints, '{first}' and '{second}'")]
+    MultipleParents {
+        /// The body.
+        body: String,
+        /// First joint.
+        first: String,
+        /// Second joint.
+        second: String,
+    },
+    /// A body is not connected to the world by any joint.
+    #[error("body '{body}' has no joint connecting it to its parent")]
+    Unattached {
+        /// The body.
+        body: String,
+    },
+    /// The joints form a closed loop.
+    #[error("the joints form a cycle through body '{body}'")]
+    Cycle {
+        /// A body on the cycle.
+        body: String,
+    },
+    /// A body's inertia is invalid.
+    #[error("body '{body}': {violation}")]
+    InvalidInertia {
+        /// The body.
+        body: String,
+        /// What is wrong.
+        violation: InertiaViolation,
+    },
+    /// A revolute or prismatic joint has a zero (or non-finite) axis.
+    #[error("joint '{joint}' has a zero or non-finite axis")]
+    InvalidAxis {
+        /// The joint.
+        joint: String,
+    },
+    /// A placement (joint or frame origin) has non-finite entries or a rotation that is not
+    /// orthonormal.
+    #[error("{kind} '{name}' has an invalid placement ({reason})")]
+    InvalidPlacement {
+        /// Kind of the element.
+        kind: ElementKind,
+        /// Its name.
+        name: String,
+        /// Why.
+        reason: PlacementViolation,
+    },
+    /// The gravity vector has non-finite entries.
+    #[error("gravity has non-finite entries")]
+    InvalidGravity,
+}
+
+/// What is wrong with a placement.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum PlacementViolation {
+    /// A NaN or infinite entry.
+    NonFinite,
+    /// The rotation is not orthonormal with determinant +1.
+    NotARotation,
+}
+
+impl std::fmt::Display for PlacementViolation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::NonFinite => "non-finite entry",
+            Self::NotARotation => "rotation not orthonormal",
+        })
+    }
+}
+
+/// Errors of the dynamics algorithms on a built model.
+#[derive(Clone, Debug, PartialEq, Error)]
+#[non_exhaustive]
+pub enum DynamicsError {
+    /// An input vector has the wrong length.
+    #[error("{what} has length {got}, expected {expected}")]
+    Dimension {
+        /// Which input (`"q"`, `"u"`, `"tau"`, ...).
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Actual length.
+        got: usize,
+    },
+    /// An input contains a NaN or infinite entry.
+    #[error("{what}[{index}] is not finite ({value})")]
+    NonFinite {
+        /// Which input.
+        what: &'static str,
+        /// Index of the first bad entry.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A Cardan-angle joint is at (or too near) $\beta = \pm\pi/2$, where the angle rates
+    /// are undefined.
+    #[error("joint '{joint}' is at the Cardan singularity (pitch {pitch} rad)")]
+    CardanSingularity {
+        /// The joint.
+        joint: String,
+        /// Its pitch angle β.
+        pitch: f64,
+    },
+    /// The articulated or joint-space inertia is singular (e.g. a massless subtree).
+    #[error("singular inertia at joint '{joint}'")]
+    SingularInertia {
+        /// The joint whose articulated inertia could not be inverted.
+        joint: String,
+    },
+    /// The joint-space mass matrix is not positive definite.
+    #[error("mass matrix not positive definite")]
+    MassMatrixNotPositiveDefinite,
+}
+
+/// Checks that a slice has the expected length and finite entries.
+pub(crate) fn check_input(
+    what: &'static str,
+    x: &[f64],
+    expected: usize,
+) -> Result<(), DynamicsError> {
+    if x.len() != expected {
+        return Err(DynamicsError::Dimension {
+            what,
+            expected,
+            got: x.len(),
+        });
+    }
+    if let Some((index, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(DynamicsError::NonFinite { what, index, value });
+    }
+    Ok(())
+}

@@ -1,0 +1,101 @@
+//! Forward kinematics: poses, joint Jacobian, velocities and velocity-product accelerations.
+//!
+//! For body $i$ with parent $\lambda(i)$, joint placement $X_{P,i}$ and joint motion
+//! $X_J(q_i)$, the world pose is ${}^0X_i = {}^0X_{\lambda} X_{P,i} X_J(q_i)$. With the
+//! joint's motion subspace $S_i$ (child axes) the world-axes Jacobian columns are
+//! $J_i = {}^0X_i S_i$, the spatial velocity is $v_i = v_\lambda + J_i u_i$ and the
+//! velocity-product acceleration is
+//! $$c_i = \dot J_i u_i = v_i \times (J_i u_i) + {}^0X_i\, \mathring S_i u_i ,$$
+//! so that the spatial acceleration is $a_i = a_\lambda + J_i \dot u_i + c_i$
+//! (Featherstone 2008, §3.5, written in world axes).
+
+use crate::error::{DynamicsError, check_input};
+use crate::model::Model;
+use crate::spatial::{Motion, SpatialInertia, Transform};
+use crate::workspace::Workspace;
+
+/// Poses, Jacobian columns, world inertias and centres of mass at `q` (no velocities).
+///
+/// Preconditions: `q.len() == model.nq()`, finite. Allocation-free.
+pub fn update_positions(model: &Model, ws: &mut Workspace, q: &[f64]) -> Result<(), DynamicsError> {
+    check_input("q", q, model.nq())?;
+    positions_pass(model, ws, q, None);
+    Ok(())
+}
+
+/// Positions plus spatial velocities $v_i$, velocity-product accelerations $c_i$ and the
+/// accumulated $a^0_i = a^0_\lambda + c_i$ (the spatial accelerations at $\dot u = 0$
+/// without gravity).
+///
+/// Preconditions: `q.len() == model.nq()`, `u.len() == model.nu()`, finite. Allocation-free.
+pub fn update_kinematics(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &[f64],
+    u: &[f64],
+) -> Result<(), DynamicsError> {
+    check_input("q", q, model.nq())?;
+    check_input("u", u, model.nu())?;
+    positions_pass(model, ws, q, Some(u));
+    Ok(())
+}
+
+fn positions_pass(model: &Model, ws: &mut Workspace, q: &[f64], u: Option<&[f64]>) {
+    let mut s = [Motion::zero(); 6];
+    for (i, b) in model.bodies.iter().enumerate() {
+        let j = &b.joint;
+        let xj = j.kind.transform(&q[j.q_index..j.q_index + j.nq()]);
+        let local = j.placement.compose(&xj);
+        let pose = match b.parent {
+            Some(p) => ws.pose[p.0].compose(&local),
+            None => local,
+        };
+        if i == 0 {
+            ws.origin = pose.translation;
+        }
+        ws.pose[i] = pose;
+        let xw = Transform::new(pose.rotation, pose.translation - ws.origin);
+        j.kind.motion_subspace(&xj.rotation, &mut s);
+        let mut vj = Motion::zero();
+        for (k, col) in s.iter().take(j.nu()).enumerate() {
+            let c = xw.act_motion(col);
+            let idx = j.u_index + k;
+            let mut dst = ws.jac.column_mut(idx);
+            dst.fixed_rows_mut::<3>(0).copy_from(&c.angular);
+            dst.fixed_rows_mut::<3>(3).copy_from(&c.linear);
+            if let Some(u) = u {
+                vj += c.scale(u[idx]);
+            }
+        }
+        let inertia = &b.inertia;
+        let r = pose.rotation;
+        let com = pose.act_point(&inertia.com);
+        ws.com_w[i] = com;
+        ws.inertia_w[i] = SpatialInertia::from_com(
+            inertia.mass,
+            &(com - ws.origin),
+            &(r * inertia.inertia * r.transpose()),
+        );
+        if let Some(u) = u {
+            let (v_parent, a_parent) = match b.parent {
+                Some(p) => (ws.vel[p.0], ws.acc0[p.0]),
+                None => (Motion::zero(), Motion::zero()),
+            };
+            let v = v_parent + vj;
+            ws.vel[i] = v;
+            let cj = j.kind.bias(&xj.rotation, &u[j.u_index..j.u_index + j.nu()]);
+            let c = v.cross_motion(&vj) + xw.act_motion(&cj);
+            ws.bias_acc[i] = c;
+            ws.acc0[i] = a_parent + c;
+        }
+    }
+}
+
+/// World pose of a frame, from the body poses of the last kinematics update.
+pub fn frame_pose(model: &Model, ws: &Workspace, frame: crate::FrameId) -> Transform {
+    let f = model.frame(frame);
+    match f.body {
+        Some(b) => ws.pose[b.0].compose(&f.placement),
+        None => f.placement,
+    }
+}

@@ -1,0 +1,178 @@
+//! Preallocated buffers for every algorithm: the right-hand side allocates nothing.
+
+use nalgebra::{DMatrix, DVector, Matrix3xX, Matrix6, Matrix6xX};
+
+use crate::model::{BodyId, Model};
+use crate::spatial::{Force, Motion, SpatialInertia, Transform, Vec3};
+
+/// Everything the algorithms write, allocated once for one [`Model`] by
+/// [`Workspace::new`]. Results stay here and are readable after each call.
+///
+/// Spatial quantities are stored in world axes about the *reference point*
+/// [`origin`](Self::origin), the root body's frame origin at the current configuration.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    pub(crate) nb: usize,
+    pub(crate) nu: usize,
+    pub(crate) origin: Vec3,
+    pub(crate) pose: Vec<Transform>,
+    pub(crate) jac: Matrix6xX<f64>,
+    pub(crate) vel: Vec<Motion>,
+    pub(crate) bias_acc: Vec<Motion>,
+    pub(crate) acc0: Vec<Motion>,
+    pub(crate) acc: Vec<Motion>,
+    pub(crate) inertia_w: Vec<SpatialInertia>,
+    pub(crate) com_w: Vec<Vec3>,
+    pub(crate) ext: Vec<Force>,
+    pub(crate) force: Vec<Force>,
+    pub(crate) composite: Vec<SpatialInertia>,
+    pub(crate) art: Vec<Matrix6<f64>>,
+    pub(crate) pa: Vec<Force>,
+    pub(crate) aba_u: Matrix6xX<f64>,
+    pub(crate) aba_dinv: Vec<Matrix6<f64>>,
+    pub(crate) aba_uu: DVector<f64>,
+    pub(crate) mass: DMatrix<f64>,
+    pub(crate) chol: DMatrix<f64>,
+    pub(crate) h: DVector<f64>,
+    pub(crate) gravity_tau: DVector<f64>,
+    pub(crate) tau: DVector<f64>,
+    pub(crate) udot: DVector<f64>,
+    pub(crate) w_c: Vec<Matrix3xX<f64>>,
+    pub(crate) w_omega: Vec<Matrix3xX<f64>>,
+    pub(crate) a0_c: Vec<Vec3>,
+    pub(crate) eps0: Vec<Vec3>,
+}
+
+impl Workspace {
+    /// Allocates the buffers for `model`.
+    pub fn new(model: &Model) -> Self {
+        let nb = model.n_bodies();
+        let nu = model.nu();
+        Self {
+            nb,
+            nu,
+            origin: Vec3::zeros(),
+            pose: vec![Transform::identity(); nb],
+            jac: Matrix6xX::zeros(nu),
+            vel: vec![Motion::zero(); nb],
+            bias_acc: vec![Motion::zero(); nb],
+            acc0: vec![Motion::zero(); nb],
+            acc: vec![Motion::zero(); nb],
+            inertia_w: vec![SpatialInertia::default(); nb],
+            com_w: vec![Vec3::zeros(); nb],
+            ext: vec![Force::zero(); nb],
+            force: vec![Force::zero(); nb],
+            composite: vec![SpatialInertia::default(); nb],
+            art: vec![Matrix6::zeros(); nb],
+            pa: vec![Force::zero(); nb],
+            aba_u: Matrix6xX::zeros(nu),
+            aba_dinv: vec![Matrix6::zeros(); nb],
+            aba_uu: DVector::zeros(nu),
+            mass: DMatrix::zeros(nu, nu),
+            chol: DMatrix::zeros(nu, nu),
+            h: DVector::zeros(nu),
+            gravity_tau: DVector::zeros(nu),
+            tau: DVector::zeros(nu),
+            udot: DVector::zeros(nu),
+            w_c: vec![Matrix3xX::zeros(nu); nb],
+            w_omega: vec![Matrix3xX::zeros(nu); nb],
+            a0_c: vec![Vec3::zeros(); nb],
+            eps0: vec![Vec3::zeros(); nb],
+        }
+    }
+
+    /// The reference point (world coordinates) about which spatial quantities are stored.
+    pub fn origin(&self) -> Vec3 {
+        self.origin
+    }
+    /// World pose of a body frame (after [`update_kinematics`](crate::kinematics::update_kinematics)).
+    pub fn pose(&self, body: BodyId) -> &Transform {
+        &self.pose[body.0]
+    }
+    /// World position of a body's centre of mass.
+    pub fn com(&self, body: BodyId) -> Vec3 {
+        self.com_w[body.0]
+    }
+    /// Spatial velocity of a body (world axes, about [`origin`](Self::origin)).
+    pub fn velocity(&self, body: BodyId) -> &Motion {
+        &self.vel[body.0]
+    }
+    /// Angular velocity of a body in world axes.
+    pub fn angular_velocity_world(&self, body: BodyId) -> Vec3 {
+        self.vel[body.0].angular
+    }
+    /// World velocity of a body's centre of mass.
+    pub fn com_velocity(&self, body: BodyId) -> Vec3 {
+        self.vel[body.0].point_velocity(&(self.com_w[body.0] - self.origin))
+    }
+    /// Velocity of a body point given in world coordinates.
+    pub fn point_velocity(&self, body: BodyId, point: &Vec3) -> Vec3 {
+        self.vel[body.0].point_velocity(&(point - self.origin))
+    }
+    /// The world-axes joint Jacobian (6 × nu, angular rows first, about
+    /// [`origin`](Self::origin)): column $k$ is the spatial velocity that unit $u_k$ gives
+    /// the bodies it moves.
+    pub fn joint_jacobian(&self) -> &Matrix6xX<f64> {
+        &self.jac
+    }
+    /// Structural matrix $W_{C,i}$ (3 × nu, world axes): $v_{C_i} = W_{C,i} u$. Valid after
+    /// [`update_structural`](crate::structural::update_structural).
+    pub fn w_c(&self, body: BodyId) -> &Matrix3xX<f64> {
+        &self.w_c[body.0]
+    }
+    /// Structural matrix $W_{\omega,i}$ (3 × nu, body axes): $\omega_i = W_{\omega,i} u$.
+    pub fn w_omega(&self, body: BodyId) -> &Matrix3xX<f64> {
+        &self.w_omega[body.0]
+    }
+    /// Velocity-product acceleration of the centre of mass $a^0_{C_i}$ (world): the CoM
+    /// acceleration at $\dot u = 0$.
+    pub fn a0_c(&self, body: BodyId) -> Vec3 {
+        self.a0_c[body.0]
+    }
+    /// Velocity-product angular acceleration $\varepsilon^0_i$ (body axes).
+    pub fn eps0(&self, body: BodyId) -> Vec3 {
+        self.eps0[body.0]
+    }
+    /// Joint-space mass matrix $M$ (after [`crba`](crate::dynamics::crba)).
+    pub fn mass_matrix(&self) -> &DMatrix<f64> {
+        &self.mass
+    }
+    /// Bias $h$ with $M\dot u + h = \tau$ (after [`bias`](crate::dynamics::bias)).
+    pub fn bias(&self) -> &DVector<f64> {
+        &self.h
+    }
+    /// Generalized gravity (after [`gravity`](crate::dynamics::gravity)).
+    pub fn gravity_forces(&self) -> &DVector<f64> {
+        &self.gravity_tau
+    }
+    /// Joint accelerations of the last forward-dynamics call.
+    pub fn udot(&self) -> &DVector<f64> {
+        &self.udot
+    }
+    /// Joint forces of the last inverse-dynamics call.
+    pub fn tau(&self) -> &DVector<f64> {
+        &self.tau
+    }
+
+    /// Removes every applied external force.
+    pub fn clear_external_forces(&mut self) {
+        self.ext.iter_mut().for_each(|f| *f = Force::zero());
+    }
+    /// Applies a force `force` (world axes, N) at the world point `point` of `body`; it acts
+    /// in every dynamics call until [`clear_external_forces`](Self::clear_external_forces).
+    /// Call after the kinematics of the configuration it is meant for.
+    pub fn apply_force(&mut self, body: BodyId, point: &Vec3, force: &Vec3) {
+        let r = point - self.pose[body.0].translation;
+        self.ext[body.0] += Force::new(r.cross(force), *force);
+    }
+    /// Applies a pure torque (world axes, N m) to `body`.
+    pub fn apply_torque(&mut self, body: BodyId, torque: &Vec3) {
+        self.ext[body.0].angular += torque;
+    }
+    /// The external wrench on a body about the reference origin.
+    pub(crate) fn ext_about_origin(&self, i: usize) -> Force {
+        let f = &self.ext[i];
+        let r = self.pose[i].translation - self.origin;
+        Force::new(f.angular + r.cross(&f.linear), f.linear)
+    }
+}

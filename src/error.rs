@@ -1,0 +1,51 @@
+//! Errors of the command-line tool: each is one readable line naming the file and the culprit.
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+/// An error of the `mta` tool. The binary prints it on one line and exits with status 2.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum CliError {
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// A URDF file could not be imported.
+    #[error("{}: {source}", path.display())]
+    Urdf {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        source: appell::urdf::UrdfError,
+    },
+    /// A JSON file is malformed.
+    #[error("{}: malformed JSON: {source}", path.display())]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// The parser's error (with line and column).
+        source: serde_json::Error,
+    },
+    /// A state file names an unknown joint or holds a bad value.
+    #[error("{}: {reason}", path.display())]
+    State {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: crate::state_file::StateFileError,
+    },
+    /// The dynamics failed at the given input.
+    #[error("{}: {source}", path.display())]
+    Dynamics {
+        /// The model or state file the input came from.
+        path: PathBuf,
+        /// The error.
+        source: appell::DynamicsError,
+    },
+}

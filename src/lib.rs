@@ -1,0 +1,7 @@
+//! The `mta` command-line tool as a library: the subcommands' work, separated from argument
+//! parsing so that it can be tested and reused.
+#![deny(missing_docs)]
+
+pub mod error;
+pub mod inspect;
+pub mod state_file;
