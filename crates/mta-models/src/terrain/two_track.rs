@@ -1,0 +1,149 @@
+//! Two-track ground built from a left and a right longitudinal profile.
+
+use super::error::{finite, positive};
+use super::{HeightField, LongitudinalProfile, TerrainError};
+
+/// Ground made of two longitudinal profiles, $h_l(s)$ on the left track line
+/// $y = y_c + b/2$ and $h_r(s)$ on the right one $y = y_c - b/2$, with
+/// $s = x - x_0$ (track width $b$, centre line $y_c$, origin $x_0$).
+///
+/// # Lateral rule
+///
+/// Between the track lines the height is a **C¹ blend** of the two
+/// profiles, and beyond them each outer profile continues unchanged:
+///
+/// $$u = \operatorname{clamp}\!\left(\frac{y - (y_c - b/2)}{b}, 0, 1\right),\qquad
+///   w(u) = 3u^2 - 2u^3,\qquad
+///   h(x, y) = \bigl(1 - w\bigr)\,h_r(s) + w\,h_l(s).$$
+///
+/// Why a cubic blend rather than straight linear interpolation in $y$: both
+/// reproduce each profile exactly on its own track line and keep the
+/// height continuous, but the linear rule has a kink there, so
+/// $\partial h/\partial y$ (and with it the contact normal) would jump
+/// exactly where the wheels run. With $w'(0) = w'(1) = 0$ the lateral slope
+/// is continuous everywhere and is zero on the track lines and outside
+/// them; between them it is $\partial h/\partial y = (h_l - h_r)\,w'(u)/b$.
+/// Outside the tracks (e.g. the wider sower wheels) a wheel therefore sees
+/// the nearer track's profile, the only information available there.
+///
+/// A rear axle at distance $l$ behind the front one samples the same
+/// profiles at $s - l$; crossed at speed $v$ this is the delay
+/// $\Delta t = l/v$ of the paper's eq. (7), without any special case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TwoTrack<L, R = L> {
+    left: L,
+    right: R,
+    track: f64,
+    centre_y: f64,
+    origin_x: f64,
+}
+
+impl<L: LongitudinalProfile, R: LongitudinalProfile> TwoTrack<L, R> {
+    /// Left and right profiles at `track` metres apart about $y_c = 0$,
+    /// with $s = x$.
+    ///
+    /// # Errors
+    /// [`TerrainError::InvalidParameter`] (field `track`) unless `track` is
+    /// finite and positive.
+    pub fn new(left: L, right: R, track: f64) -> Result<Self, TerrainError> {
+        Ok(Self {
+            left,
+            right,
+            track: positive("track", track)?,
+            centre_y: 0.0,
+            origin_x: 0.0,
+        })
+    }
+
+    /// Moves the centre line to $y = y_c$.
+    ///
+    /// # Errors
+    /// [`TerrainError::InvalidParameter`] (field `centre_y`) if not finite.
+    pub fn with_centre_y(mut self, centre_y: f64) -> Result<Self, TerrainError> {
+        self.centre_y = finite("centre_y", centre_y)?;
+        Ok(self)
+    }
+
+    /// Places the profiles' $s = 0$ at $x = x_0$.
+    ///
+    /// # Errors
+    /// [`TerrainError::InvalidParameter`] (field `origin_x`) if not finite.
+    pub fn with_origin_x(mut self, origin_x: f64) -> Result<Self, TerrainError> {
+        self.origin_x = finite("origin_x", origin_x)?;
+        Ok(self)
+    }
+
+    /// The left-track profile.
+    pub fn left(&self) -> &L {
+        &self.left
+    }
+
+    /// The right-track profile.
+    pub fn right(&self) -> &R {
+        &self.right
+    }
+
+    /// Track width $b$ (distance between the two track lines), metres.
+    pub fn track(&self) -> f64 {
+        self.track
+    }
+
+    /// Lateral position $y_c$ of the centre line, metres.
+    pub fn centre_y(&self) -> f64 {
+        self.centre_y
+    }
+
+    /// X position of the profiles' origin $s = 0$, metres.
+    pub fn origin_x(&self) -> f64 {
+        self.origin_x
+    }
+
+    /// Blend weight of the left profile and its derivative with respect to
+    /// $y$.
+    #[inline]
+    fn weight(&self, y: f64) -> (f64, f64) {
+        let u = (y - (self.centre_y - 0.5 * self.track)) / self.track;
+        if u <= 0.0 {
+            (0.0, 0.0)
+        } else if u >= 1.0 {
+            (1.0, 0.0)
+        } else {
+            (u * u * (3.0 - 2.0 * u), 6.0 * u * (1.0 - u) / self.track)
+        }
+    }
+}
+
+impl<L: LongitudinalProfile, R: LongitudinalProfile> HeightField for TwoTrack<L, R> {
+    fn h(&self, x: f64, y: f64) -> f64 {
+        let s = x - self.origin_x;
+        let (w, _) = self.weight(y);
+        if w == 0.0 {
+            self.right.h(s)
+        } else if w == 1.0 {
+            self.left.h(s)
+        } else {
+            (1.0 - w) * self.right.h(s) + w * self.left.h(s)
+        }
+    }
+
+    fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
+        self.h_and_gradient(x, y).1
+    }
+
+    fn h_and_gradient(&self, x: f64, y: f64) -> (f64, (f64, f64)) {
+        let s = x - self.origin_x;
+        let (w, dw) = self.weight(y);
+        if w == 0.0 {
+            (self.right.h(s), (self.right.slope(s), 0.0))
+        } else if w == 1.0 {
+            (self.left.h(s), (self.left.slope(s), 0.0))
+        } else {
+            let (hl, hr) = (self.left.h(s), self.right.h(s));
+            let (gl, gr) = (self.left.slope(s), self.right.slope(s));
+            (
+                (1.0 - w) * hr + w * hl,
+                ((1.0 - w) * gr + w * gl, (hl - hr) * dw),
+            )
+        }
+    }
+}
