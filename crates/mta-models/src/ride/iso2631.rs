@@ -28,12 +28,21 @@
 //! factor, with $\kappa = \omega_p/\tan(\omega_p/2f_s)$ pre-warped at the
 //! factor's characteristic frequency $\omega_p$ ($\omega_1$, $\omega_2$,
 //! $\omega_4$ and $\sqrt{\omega_5\omega_6}$), so each corner is exact. The
-//! remaining frequency warping makes the digital magnitude deviate from the
-//! analog one by less than 0.5 % up to 100 Hz at $f_s \ge 1$ kHz, and by
-//! less than 0.1 % below 50 Hz at $f_s \ge 1$ kHz (checked in the tests);
-//! near the Nyquist frequency the digital response goes to zero. The filter
-//! starts from rest, so the first seconds (the 0.4 Hz high-pass settles with
-//! a time constant of about 0.6 s) contain a start-up transient.
+//! remaining frequency warping compresses the response towards the Nyquist
+//! frequency; the relative magnitude error against the analog $W_k$ grows
+//! roughly as $(f/f_s)^2$ and was measured (tests) as
+//!
+//! | $f_s$ | up to 50 Hz | up to 100 Hz |
+//! |---|---|---|
+//! | 1 kHz | 0.5 % | 3.3 % |
+//! | 2 kHz | 0.12 % | 0.8 % |
+//! | 5 kHz | 0.02 % | 0.13 % |
+//!
+//! ($W_d$ is more accurate, its weight being small at high frequencies).
+//! Choose $f_s \ge 20\times$ the highest frequency of interest for errors
+//! below 0.5 %, or use the frequency-domain route. The filter starts from
+//! rest, so the first seconds (the 0.4 Hz high-pass settles with a time
+//! constant of about 0.6 s) contain a start-up transient.
 //!
 //! [`weight_in_frequency_domain`] instead multiplies the DFT of the whole
 //! record by the exact analog $W(f_k)$: exact for a periodic record, circular
