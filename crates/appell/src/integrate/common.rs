@@ -1,4 +1,6 @@
 //! Pieces shared by the steppers: tolerances, norms, guarded evaluation, `hinit`.
+// `!(x > 0.0)` is deliberate: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::{IntegrateError, NonFiniteKind, OdeSystem, Settings, Tolerance};
 use std::convert::Infallible;

@@ -185,7 +185,10 @@ const D: [[f64; 12]; 4] = [
 const D_STAGES: [usize; 12] = [0, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
 
 /// Stages 2..12 (index, node, coefficients on earlier stages).
-const STAGES: [(usize, f64, &[(usize, f64)]); 11] = [
+/// A stage: its index, node $c_i$ and coefficients $a_{ij}$ on earlier stages.
+type Stage = (usize, f64, &'static [(usize, f64)]);
+
+const STAGES: [Stage; 11] = [
     (1, C2, &[(0, A21)]),
     (2, C3, &[(0, A31), (1, A32)]),
     (3, C4, &[(0, A41), (2, A43)]),
@@ -243,7 +246,7 @@ const STAGES: [(usize, f64, &[(usize, f64)]); 11] = [
 ];
 
 /// The three extra stages of the dense output (14, 15, 16).
-const DENSE_STAGES: [(usize, f64, &[(usize, f64)]); 3] = [
+const DENSE_STAGES: [Stage; 3] = [
     (
         13,
         C14,
@@ -416,7 +419,7 @@ impl Dop853 {
         &mut self,
         sys: &mut S,
         h: f64,
-        (idx, c, coefs): (usize, f64, &[(usize, f64)]),
+        (idx, c, coefs): Stage,
     ) -> Result<(), EvalFail<S::Error>> {
         let n = self.n;
         combine(&self.y, &self.kk, n, h, coefs, &mut self.ytmp);

@@ -1,4 +1,5 @@
 //! The integration driver: sampling, events, progress, stop conditions, state hooks.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::common::lift;
 use super::{IntegrateError, OdeSystem, Stats, Stepper};
