@@ -3,12 +3,12 @@
 //! With $a_w(t)$ the frequency-weighted acceleration (m/s², see
 //! [`iso2631`](super::iso2631)):
 //!
-//! - weighted RMS (6.1) $a_w = \bigl[\frac1T\int_0^T a_w^2\,dt\bigr]^{1/2}$;
+//! - weighted RMS (6.1) $a_w = \bigl[\frac1T\int_0^T a_w^2\thinspace dt\bigr]^{1/2}$;
 //! - running RMS by linear integration (6.3.1)
-//!   $a_w(t_0) = \bigl[\frac1\tau\int_{t_0-\tau}^{t_0} a_w^2\,dt\bigr]^{1/2}$,
+//!   $a_w(t_0) = \bigl[\frac1\tau\int_{t_0-\tau}^{t_0} a_w^2\thinspace dt\bigr]^{1/2}$,
 //!   $\tau = 1$ s recommended, and the maximum transient vibration value
 //!   $\mathrm{MTVV} = \max_{t_0} a_w(t_0)$;
-//! - vibration dose value (6.3.2) $\mathrm{VDV} = \bigl[\int_0^T a_w^4\,dt\bigr]^{1/4}$
+//! - vibration dose value (6.3.2) $\mathrm{VDV} = \bigl[\int_0^T a_w^4\thinspace dt\bigr]^{1/4}$
 //!   in m/s^1.75;
 //! - crest factor $\max|a_w| / a_w$.
 //!
@@ -45,7 +45,7 @@ pub fn weighted_rms(a: &[f64], sample_rate: f64, weighting: Weighting, settle: f
 }
 
 /// Weighted RMS from a one-sided acceleration PSD (in (m/s²)²/Hz):
-/// $a_w = \bigl[\sum_k |W(f_k)|^2 G(f_k)\,\Delta f\bigr]^{1/2}$.
+/// $a_w = \bigl[\sum_k |W(f_k)|^2 G(f_k)\thinspace \Delta f\bigr]^{1/2}$.
 pub fn weighted_rms_from_psd(psd: &Psd, weighting: Weighting) -> Result<f64> {
     check_signal(&psd.density)?;
     let p = weighting.parameters();

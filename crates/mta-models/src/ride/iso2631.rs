@@ -11,7 +11,7 @@
 //!   $H_s(s) = \dfrac{s^2 + \omega_5 s/Q_5 + \omega_5^2}{s^2 + \omega_6 s/Q_6 + \omega_6^2}$
 //!   (gain $(f_5/f_6)^2$ at low and 1 at high frequencies),
 //!
-//! $$ W(s) = K\,H_h(s)\,H_l(s)\,H_t(s)\,H_s(s). $$
+//! $$ W(s) = K\thinspace H_h(s)\thinspace H_l(s)\thinspace H_t(s)\thinspace H_s(s). $$
 //!
 //! An infinite $f_i$ (`None` here) removes the corresponding factor. The
 //! parameters of [`Weighting`] are those of ISO 2631-1:1997 Table A.2 (the
@@ -421,7 +421,7 @@ pub fn weight(x: &[f64], sample_rate: f64, weighting: Weighting) -> Result<Vec<f
 /// signal, so this is exact for periodic records (an integer number of
 /// periods of every component) and circular filtering otherwise; there is no
 /// start-up transient. The DC bin is weighted by $W(0)$ (zero for every ISO
-/// weighting) and the Nyquist bin of an even record by $\mathrm{Re}\,W(f_s/2)$.
+/// weighting) and the Nyquist bin of an even record by $\mathrm{Re}\thinspace W(f_s/2)$.
 pub fn weight_in_frequency_domain(
     x: &[f64],
     sample_rate: f64,

@@ -44,7 +44,7 @@ pub fn amplitude(x: &[f64]) -> Result<f64> {
 /// Robust amplitude: half the distance between the quantiles `1 - tail` and
 /// `tail` ($0 \le$ `tail` $< 0.5$), insensitive to a few spikes.
 ///
-/// For a sine of amplitude $A$ this is $A\cos(\pi\,\text{tail})$, e.g.
+/// For a sine of amplitude $A$ this is $A\cos(\pi\thinspace \text{tail})$, e.g.
 /// $0.9995A$ for `tail = 0.01`; `tail = 0` is [`amplitude`].
 pub fn robust_amplitude(x: &[f64], tail: f64) -> Result<f64> {
     if !(0.0..0.5).contains(&tail) {
@@ -60,7 +60,7 @@ pub fn robust_amplitude(x: &[f64], tail: f64) -> Result<f64> {
     Ok(0.5 * (sorted_quantile(&s, 1.0 - tail) - sorted_quantile(&s, tail)))
 }
 
-/// Sine-equivalent amplitude $\sqrt2\,\sigma_x$: the amplitude of the sine
+/// Sine-equivalent amplitude $\sqrt2\thinspace \sigma_x$: the amplitude of the sine
 /// with the same standard deviation (exact for a sine, uses every sample).
 pub fn sine_equivalent_amplitude(x: &[f64]) -> Result<f64> {
     Ok(std::f64::consts::SQRT_2 * std_dev(x)?)

@@ -11,14 +11,14 @@
 //! three samples around the maximum. With $a, b, c$ the values at bins
 //! $i-1, i, i+1$ the vertex lies at
 //!
-//! $$ \delta = \frac{1}{2}\,\frac{a - c}{a - 2b + c}, \qquad
-//!    \hat y = b - \tfrac14 (a - c)\,\delta, $$
+//! $$ \delta = \frac{1}{2}\thinspace \frac{a - c}{a - 2b + c}, \qquad
+//!    \hat y = b - \tfrac14 (a - c)\thinspace \delta, $$
 //!
 //! in bins from $i$ ($|\delta| \le \tfrac12$). The *log-parabolic* variant
 //! applies the same fit to $\ln a, \ln b, \ln c$ (a Gaussian fit), which is
-//! markedly more accurate on the main lobe of a windowed power spectrum
-//! (about 1–3 % of a bin for a Hann window, against ~10 % for the plain
-//! parabola).
+//! markedly more accurate on the main lobe of a windowed power spectrum: for
+//! a sine between bins under a Hann window the frequency error is below 2 %
+//! of a bin, against up to 12 % for the plain parabola (tests).
 
 use super::error::{Result, RideError};
 
@@ -31,7 +31,8 @@ pub enum Interpolation {
     /// Parabola through the three samples around the maximum.
     Parabolic,
     /// Parabola through the logarithms of the three samples (Gaussian fit);
-    /// falls back to [`Interpolation::Parabolic`] when a sample is not positive.
+    /// falls back to [`Interpolation::Parabolic`] when a neighbour is below
+    /// $10^{-6}$ times the maximum (an isolated line, or non-positive data).
     #[default]
     LogParabolic,
 }
@@ -159,13 +160,19 @@ pub fn parabolic_vertex(a: f64, b: f64, c: f64) -> (f64, f64) {
     (delta, b - 0.25 * (a - c) * delta)
 }
 
+/// Log-parabolic refinement needs both neighbours above this fraction of the
+/// maximum; otherwise the plain parabola is used.
+const LOG_FLOOR: f64 = 1e-6;
+
 fn refine(freq: &[f64], y: &[f64], i: usize, how: Interpolation) -> (f64, f64) {
     if i == 0 || i + 1 >= y.len() || how == Interpolation::None {
         return (freq[i], y[i]);
     }
     let (a, b, c) = (y[i - 1], y[i], y[i + 1]);
     let (delta, height) = match how {
-        Interpolation::LogParabolic if a > 0.0 && b > 0.0 && c > 0.0 => {
+        // Near-zero neighbours (an isolated line, e.g. a bin-centred sine
+        // with a rectangular window) make the logarithms meaningless.
+        Interpolation::LogParabolic if a.min(c) > LOG_FLOOR * b && b > 0.0 => {
             let (d, lh) = parabolic_vertex(a.ln(), b.ln(), c.ln());
             (d, lh.exp())
         }

@@ -5,17 +5,17 @@
 //! Each segment is detrended, multiplied by the window $w_m$, zero-padded to
 //! the FFT length $N_\mathrm{fft} \ge M$ and transformed:
 //!
-//! $$ X_k^{(i)} = \sum_{m=0}^{M-1} w_m\, \tilde x_{iD+m}\, e^{-2\pi j k m / N_\mathrm{fft}}. $$
+//! $$ X_k^{(i)} = \sum_{m=0}^{M-1} w_m\thinspace  \tilde x_{iD+m}\thinspace  e^{-2\pi j k m / N_\mathrm{fft}}. $$
 //!
 //! The one-sided density at $f_k = k f_s / N_\mathrm{fft}$,
 //! $k = 0,\dots,\lfloor N_\mathrm{fft}/2\rfloor$, is the average
 //!
-//! $$ G(f_k) = \frac{c_k}{f_s \sum_m w_m^2}\,\frac1K \sum_{i=0}^{K-1} \bigl|X_k^{(i)}\bigr|^2, $$
+//! $$ G(f_k) = \frac{c_k}{f_s \sum_m w_m^2}\thinspace \frac1K \sum_{i=0}^{K-1} \bigl|X_k^{(i)}\bigr|^2, $$
 //!
 //! with $c_k = 1$ at $k = 0$ and at the Nyquist bin of an even
 //! $N_\mathrm{fft}$, and $c_k = 2$ otherwise. Its unit is (signal unit)²/Hz,
 //! e.g. (m/s²)²/Hz for an acceleration in m/s², and
-//! $\sum_k G(f_k)\,\Delta f$ with $\Delta f = f_s/N_\mathrm{fft}$
+//! $\sum_k G(f_k)\thinspace \Delta f$ with $\Delta f = f_s/N_\mathrm{fft}$
 //! approximates the variance of the detrended signal.
 //!
 //! This is the estimator of `scipy.signal.welch(..., scaling='density',
@@ -229,7 +229,7 @@ impl Psd {
     }
 
     /// Power in the band $[f_\mathrm{lo}, f_\mathrm{hi}]$ Hz,
-    /// $\sum_{f_\mathrm{lo}\le f_k\le f_\mathrm{hi}} G(f_k)\,\Delta f$, in
+    /// $\sum_{f_\mathrm{lo}\le f_k\le f_\mathrm{hi}} G(f_k)\thinspace \Delta f$, in
     /// (signal unit)². Over the whole spectrum this approximates the variance.
     pub fn band_power(&self, f_lo: f64, f_hi: f64) -> f64 {
         let df = self.resolution();

@@ -1,7 +1,7 @@
 //! Basic statistics of a sampled signal: mean, RMS, standard deviation, quantiles.
 //!
 //! All functions reject empty signals and non-finite samples with a
-//! [`RideError`](super::RideError).
+//! [`RideError`].
 
 use super::error::{Result, RideError, check_signal};
 
@@ -29,7 +29,7 @@ pub fn std_dev(x: &[f64]) -> Result<f64> {
     Ok((kahan_sum(x.iter().map(|v| (v - m) * (v - m))) / x.len() as f64).sqrt())
 }
 
-/// Quantile `q` in $[0,1]$ with linear interpolation between order
+/// Quantile `q` ($0 \le q \le 1$) with linear interpolation between order
 /// statistics (the default "linear" rule of `numpy.quantile`).
 ///
 /// Allocates a sorted copy of `x`.
