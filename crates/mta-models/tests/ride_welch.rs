@@ -125,3 +125,47 @@ fn reused_estimator_matches_one_shot() {
         );
     }
 }
+
+mod properties {
+    use mta_models::ride::{Detrend, Overlap, WelchSettings, Window, welch};
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Parseval: with one rectangular, mean-removed segment the PSD
+        /// integrates exactly to the variance of the signal.
+        #[test]
+        fn rectangular_periodogram_integrates_to_variance(
+            x in proptest::collection::vec(-10.0f64..10.0, 2..300),
+            fs in 0.5f64..2000.0,
+        ) {
+            let s = WelchSettings::new(fs)
+                .with_window(Window::Rectangular)
+                .with_segment_length(x.len())
+                .with_overlap(Overlap::Samples(0))
+                .with_detrend(Detrend::Constant);
+            let psd = welch(&x, &s).unwrap();
+            let df = fs / x.len() as f64;
+            let power: f64 = psd.density.iter().sum::<f64>() * df;
+            let m = x.iter().sum::<f64>() / x.len() as f64;
+            let var = x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / x.len() as f64;
+            prop_assert!((power - var).abs() <= 1e-11 * (1.0 + var));
+        }
+
+        /// The density is non-negative and scales with the square of the signal.
+        #[test]
+        fn density_is_quadratic(
+            x in proptest::collection::vec(-1.0f64..1.0, 16..400),
+            k in 0.1f64..10.0,
+        ) {
+            let s = WelchSettings::new(100.0).with_segment_length(16);
+            let a = welch(&x, &s).unwrap();
+            let y: Vec<f64> = x.iter().map(|v| k * v).collect();
+            let b = welch(&y, &s).unwrap();
+            let max = a.density.iter().fold(0.0f64, |m, v| m.max(*v));
+            for (p, q) in a.density.iter().zip(&b.density) {
+                prop_assert!(*p >= 0.0);
+                prop_assert!((q - k * k * p).abs() <= 1e-12 * k * k * (max + 1e-300));
+            }
+        }
+    }
+}

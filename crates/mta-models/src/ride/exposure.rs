@@ -37,7 +37,7 @@ pub fn weighted_rms(a: &[f64], sample_rate: f64, weighting: Weighting, settle: f
     let skip = (settle * sample_rate).round() as usize;
     if skip >= aw.len() {
         return Err(RideError::TooShort {
-            needed: skip + 1,
+            needed: skip.saturating_add(1),
             found: aw.len(),
         });
     }

@@ -129,9 +129,10 @@ pub fn local_maxima(y: &[f64]) -> Vec<usize> {
     out
 }
 
-/// Prominence of the sample at `p` (see the module documentation).
-pub fn prominence(y: &[f64], p: usize) -> f64 {
-    let h = y[p];
+/// Prominence of the sample at `p` (see the module documentation); `None`
+/// if `p` is out of range.
+pub fn prominence(y: &[f64], p: usize) -> Option<f64> {
+    let h = *y.get(p)?;
     let mut left_min = h;
     for &v in y[..p].iter().rev() {
         if v > h {
@@ -146,7 +147,7 @@ pub fn prominence(y: &[f64], p: usize) -> f64 {
         }
         right_min = right_min.min(v);
     }
-    h - left_min.max(right_min)
+    Some(h - left_min.max(right_min))
 }
 
 /// Vertex offset (in samples, within ±½) and height of the parabola through
@@ -196,7 +197,7 @@ pub fn find_peaks(freq: &[f64], y: &[f64], settings: &PeakSettings) -> Result<Ve
         if settings.min_height.is_some_and(|h| y[i] < h) {
             continue;
         }
-        let prom = prominence(y, i);
+        let prom = prominence(y, i).unwrap_or(0.0);
         if settings.min_prominence.is_some_and(|p| prom < p) {
             continue;
         }
@@ -256,8 +257,9 @@ mod tests {
     fn maxima_plateaus_and_prominence() {
         let y = [0.0, 1.0, 0.5, 2.0, 2.0, 2.0, 0.0, 3.0, 3.0];
         assert_eq!(local_maxima(&y), vec![1, 4]);
-        assert_eq!(prominence(&y, 1), 0.5);
-        assert_eq!(prominence(&y, 4), 2.0);
+        assert_eq!(prominence(&y, 1), Some(0.5));
+        assert_eq!(prominence(&y, 4), Some(2.0));
+        assert_eq!(prominence(&y, 9), None);
     }
 
     #[test]
