@@ -198,3 +198,21 @@ fn sampled_profile_validation() {
         Err(TerrainError::InvalidParameter { field: "step", .. })
     ));
 }
+
+#[test]
+fn any_height_field_can_be_sampled_along_its_tracks() {
+    let cfg = mta_models::terrain::TerrainConfig::PaperPloughed { track: 1.86 };
+    let field = cfg.build().unwrap();
+    let s =
+        TwoTrackSamples::sample_field(&*field, cfg.track().unwrap(), 0.0, 0.0, 5.0, 0.5).unwrap();
+    assert_eq!(s.distance.len(), 11);
+    let p = PaperField::Ploughed;
+    for (j, &x) in s.distance.iter().enumerate() {
+        assert_eq!(s.left[j], p.left_profile().h(x));
+        assert_eq!(s.right[j], p.right_profile().h(x));
+    }
+    assert!(matches!(
+        TwoTrackSamples::sample_field(&*field, 0.0, 0.0, 0.0, 5.0, 0.5),
+        Err(TerrainError::InvalidParameter { field: "track", .. })
+    ));
+}

@@ -124,6 +124,17 @@ impl TerrainConfig {
         }
     }
 
+    /// Track width of the two-track kinds, `None` for `flat`.
+    pub fn track(&self) -> Option<f64> {
+        match self {
+            Self::Flat { .. } => None,
+            Self::PaperSeedbed { track }
+            | Self::PaperPloughed { track }
+            | Self::Iso8608 { track, .. }
+            | Self::Csv { track, .. } => Some(*track),
+        }
+    }
+
     /// Builds the height field; a relative CSV `path` is taken relative to
     /// the current directory.
     ///

@@ -11,7 +11,7 @@
 //! are linearly interpolated; beyond the first and last station they are
 //! held constant (see [`SampledProfile`]).
 
-use super::{LongitudinalProfile, SampledProfile, TerrainError, TwoTrack};
+use super::{HeightField, LongitudinalProfile, SampledProfile, TerrainError, TwoTrack};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
@@ -190,6 +190,35 @@ impl TwoTrackSamples {
         Self::sample(field.left(), field.right(), start, length, step)
     }
 
+    /// Samples any height field along the two track lines
+    /// $y = y_c \pm b/2$ (left: $+$), at $x_j = x_0 + j\,\Delta x$ for all
+    /// $x_j \le x_0 + L$; the `distance` column holds $x_j$. Works for a
+    /// `Box<dyn HeightField>` built from a [`TerrainConfig`](super::TerrainConfig).
+    ///
+    /// # Errors
+    /// As [`sample`](Self::sample), plus [`TerrainError::InvalidParameter`]
+    /// for a non-positive `track` or a non-finite `centre_y`.
+    pub fn sample_field<F: HeightField + ?Sized>(
+        field: &F,
+        track: f64,
+        centre_y: f64,
+        start: f64,
+        length: f64,
+        step: f64,
+    ) -> Result<Self, TerrainError> {
+        let half = 0.5 * super::error::positive("track", track)?;
+        let yc = super::error::finite("centre_y", centre_y)?;
+        let left = Line {
+            field,
+            y: yc + half,
+        };
+        let right = Line {
+            field,
+            y: yc - half,
+        };
+        Self::sample(&left, &right, start, length, step)
+    }
+
     /// Writes `distance,left,right` CSV (header included, full `f64`
     /// round-trip precision) to `writer`; `path` only labels errors.
     ///
@@ -281,4 +310,27 @@ pub fn read_two_track_csv(
     track: f64,
 ) -> Result<TwoTrack<SampledProfile, SampledProfile>, TerrainError> {
     TwoTrackSamples::read_csv(path)?.into_two_track(track)
+}
+
+/// A height field seen along the line $y = $ const, as a profile in $x$.
+struct Line<'a, F: ?Sized> {
+    field: &'a F,
+    y: f64,
+}
+
+impl<F: HeightField + ?Sized> std::fmt::Debug for Line<'_, F> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Line")
+            .field("y", &self.y)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<F: HeightField + ?Sized> LongitudinalProfile for Line<'_, F> {
+    fn h(&self, s: f64) -> f64 {
+        self.field.h(s, self.y)
+    }
+    fn slope(&self, s: f64) -> f64 {
+        self.field.gradient(s, self.y).0
+    }
 }

@@ -31,6 +31,9 @@
 //! cycles per metre, $h(s) = \sum_k A_k \sin(2\pi n_k s + \varphi_k)$. A
 //! wheel at $x(t)$ sees $h(x(t))$: at speed $v$ the frequencies become
 //! $n_k v$, and a rear wheel $l$ behind sees the same signal $l/v$ later.
+//! (The paper prints the rear-wheel series as $h_l(t + \Delta t)$; read with
+//! the time origin at the rear axle's crossing, that is the same statement:
+//! the rear wheel meets each bump $\Delta t$ after the front wheel.)
 //!
 //! # Example
 //!
