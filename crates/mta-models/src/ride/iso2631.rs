@@ -51,7 +51,8 @@
 use std::f64::consts::{FRAC_1_SQRT_2, PI};
 
 use realfft::RealFftPlanner;
-use realfft::num_complex::Complex;
+/// Complex number type of the frequency responses (re-exported from `num-complex`).
+pub use realfft::num_complex::Complex;
 
 use super::error::{Result, RideError, check_positive, check_signal};
 
