@@ -2,7 +2,9 @@
 
 use std::collections::{HashMap, HashSet};
 
+use crate::constraint::Constraint;
 use crate::error::{ElementKind, ModelError, PlacementViolation};
+use crate::force::ForceElement;
 use crate::inertia::Inertia;
 use crate::joint::JointKind;
 use crate::model::{Body, BodyId, Frame, FrameId, Joint, Model};
@@ -34,12 +36,14 @@ struct JointSpec {
 /// let model = b.build().unwrap();
 /// assert_eq!(model.nu(), 1);
 /// ```
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct ModelBuilder {
     gravity: Vec3,
     bodies: Vec<(String, Inertia)>,
     joints: Vec<JointSpec>,
     frames: Vec<(String, String, Transform)>,
+    constraints: Vec<Box<dyn Constraint>>,
+    forces: Vec<Box<dyn ForceElement>>,
 }
 
 impl Default for ModelBuilder {
@@ -56,6 +60,8 @@ impl ModelBuilder {
             bodies: Vec::new(),
             joints: Vec::new(),
             frames: Vec::new(),
+            constraints: Vec::new(),
+            forces: Vec::new(),
         }
     }
     /// Sets gravity (world coordinates).
@@ -95,6 +101,18 @@ impl ModelBuilder {
         placement: Transform,
     ) -> &mut Self {
         self.frames.push((name.into(), parent.into(), placement));
+        self
+    }
+
+    /// Adds a velocity constraint (bound to the bodies and joints it names when the model is
+    /// built).
+    pub fn constraint(&mut self, c: impl Constraint + 'static) -> &mut Self {
+        self.constraints.push(Box::new(c));
+        self
+    }
+    /// Adds a force element.
+    pub fn force(&mut self, f: impl ForceElement + 'static) -> &mut Self {
+        self.forces.push(Box::new(f));
         self
     }
 
@@ -332,7 +350,7 @@ impl ModelBuilder {
             push_names(&mut u_names, &b.joint.name, k.u_suffixes(), k.nu());
             u_body.extend(std::iter::repeat_n(BodyId(i), k.nu()));
         }
-        Ok(Model {
+        let mut model = Model {
             bodies,
             frames,
             gravity: self.gravity,
@@ -345,7 +363,32 @@ impl ModelBuilder {
             u_names,
             fixed_joints,
             u_body,
-        })
+            constraints: Vec::new(),
+            forces: Vec::new(),
+            n_rows: 0,
+        };
+        let mut names = HashSet::new();
+        for c in &self.constraints {
+            let mut c = c.clone();
+            if !names.insert(c.name().to_string()) {
+                return Err(ModelError::DuplicateName { kind: ElementKind::Constraint, name: c.name().to_string() });
+            }
+            c.bind(&model).map_err(|e| ModelError::UnknownReference { owner: c.name().to_string(), missing: e })?;
+            model.n_rows += c.dim();
+            model.constraints.push(c);
+        }
+        if model.n_rows > model.nu {
+            return Err(ModelError::TooManyConstraints { rows: model.n_rows, velocities: model.nu });
+        }
+        for f in &self.forces {
+            let mut f = f.clone();
+            if !names.insert(f.name().to_string()) {
+                return Err(ModelError::DuplicateName { kind: ElementKind::ForceElement, name: f.name().to_string() });
+            }
+            f.bind(&model).map_err(|e| ModelError::UnknownReference { owner: f.name().to_string(), missing: e })?;
+            model.forces.push(f);
+        }
+        Ok(model)
     }
 }
 

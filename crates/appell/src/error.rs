@@ -43,6 +43,10 @@ pub enum ElementKind {
     Joint,
     /// A named frame.
     Frame,
+    /// A velocity constraint.
+    Constraint,
+    /// A force element.
+    ForceElement,
 }
 
 impl std::fmt::Display for ElementKind {
@@ -51,6 +55,8 @@ impl std::fmt::Display for ElementKind {
             Self::Body => "body",
             Self::Joint => "joint",
             Self::Frame => "frame",
+            Self::Constraint => "constraint",
+            Self::ForceElement => "force element",
         })
     }
 }
@@ -138,6 +144,22 @@ pub enum ModelError {
         /// Why.
         reason: PlacementViolation,
     },
+    /// A constraint or force element names a body or joint the model lacks.
+    #[error("'{owner}' {missing}")]
+    UnknownReference {
+        /// The constraint or force element.
+        owner: String,
+        /// What it refers to.
+        missing: crate::constraint::UnknownReference,
+    },
+    /// More constraint rows than velocities.
+    #[error("{rows} constraint rows but only {velocities} velocities")]
+    TooManyConstraints {
+        /// Constraint rows.
+        rows: usize,
+        /// Joint velocities.
+        velocities: usize,
+    },
     /// The gravity vector has non-finite entries.
     #[error("gravity has non-finite entries")]
     InvalidGravity,
@@ -204,6 +226,39 @@ pub enum DynamicsError {
     /// The joint-space mass matrix is not positive definite.
     #[error("mass matrix not positive definite")]
     MassMatrixNotPositiveDefinite,
+    /// The reduced mass matrix $G^T M G$ is not positive definite.
+    #[error("reduced mass matrix not positive definite")]
+    ReducedMassNotPositiveDefinite,
+    /// Constraint rows are linearly dependent on the others at this configuration, with
+    /// consistent right-hand sides.
+    #[error("redundant constraints: {}", .constraints.join(", "))]
+    RedundantConstraints {
+        /// Names of the constraints whose rows could not be pivoted.
+        constraints: Vec<String>,
+    },
+    /// Constraint rows are linearly dependent with contradicting right-hand sides.
+    #[error("conflicting constraints: {}", .constraints.join(", "))]
+    ConflictingConstraints {
+        /// Names of the constraints whose rows could not be pivoted.
+        constraints: Vec<String>,
+    },
+    /// The chosen independent velocities leave a singular dependent block $A_d$.
+    #[error("independent velocities leave the constraints unsolvable for the dependent ones")]
+    SingularPartition,
+    /// A velocity name given as independent is unknown.
+    #[error("unknown velocity '{name}'")]
+    UnknownVelocity {
+        /// The name.
+        name: String,
+    },
+    /// A force element failed.
+    #[error("force element '{element}': {fault}")]
+    ForceElement {
+        /// The element.
+        element: String,
+        /// What went wrong.
+        fault: crate::force::ForceFault,
+    },
 }
 
 /// Checks that a slice has the expected length and finite entries.

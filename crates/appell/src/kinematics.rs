@@ -99,3 +99,39 @@ pub fn frame_pose(model: &Model, ws: &Workspace, frame: crate::FrameId) -> Trans
         None => f.placement,
     }
 }
+
+/// Velocities and velocity-product accelerations for joint velocities `u` on the positions of
+/// the last [`update_positions`] (which it does not repeat): the second half of
+/// [`update_kinematics`], used when the velocities are known only after the positions (the
+/// pseudo-velocity map $u = G(q) v + g$). Allocation-free.
+pub fn update_velocities(model: &Model, ws: &mut Workspace, u: &[f64]) -> Result<(), DynamicsError> {
+    check_input("u", u, model.nu())?;
+    for (i, b) in model.bodies.iter().enumerate() {
+        let j = &b.joint;
+        let mut vj = Motion::zero();
+        for k in j.u_index..j.u_index + j.nu() {
+            let c = ws.jac.column(k);
+            vj += Motion::new(
+                crate::spatial::Vec3::new(c[0], c[1], c[2]),
+                crate::spatial::Vec3::new(c[3], c[4], c[5]),
+            )
+            .scale(u[k]);
+        }
+        let (v_parent, a_parent, parent_pose) = match b.parent {
+            Some(p) => (ws.vel[p.0], ws.acc0[p.0], ws.pose[p.0]),
+            None => (Motion::zero(), Motion::zero(), Transform::identity()),
+        };
+        let v = v_parent + vj;
+        ws.vel[i] = v;
+        let mut c = v.cross_motion(&vj);
+        if let crate::JointKind::Free = j.kind {
+            let pose = ws.pose[i];
+            let r_joint = parent_pose.compose(&j.placement).rotation.tr_mul(&pose.rotation);
+            let cj = j.kind.bias(&r_joint, &u[j.u_index..j.u_index + j.nu()]);
+            c += Transform::new(pose.rotation, pose.translation - ws.origin).act_motion(&cj);
+        }
+        ws.bias_acc[i] = c;
+        ws.acc0[i] = a_parent + c;
+    }
+    Ok(())
+}

@@ -2,13 +2,16 @@
 #![deny(missing_docs)]
 
 pub mod builder;
+pub mod constraint;
 pub mod dynamics;
 pub mod error;
+pub mod force;
 pub mod inertia;
 pub mod integrate;
 pub mod joint;
 pub mod kinematics;
 pub mod model;
+pub mod reduced;
 pub mod spatial;
 pub mod state;
 pub mod structural;
@@ -24,3 +27,5 @@ pub use model::{Body, BodyId, Frame, FrameId, Joint, Model};
 pub use spatial::{Force, Mat3, Motion, SpatialInertia, Transform, Vec3};
 pub use state::State;
 pub use workspace::Workspace;
+pub use constraint::{Constraint, Direction, DrivenJoint, Plane, PointVelocity, RollingContact, TimeFunction};
+pub use force::{ForceElement, ForceFault, JointSpringDamper};

@@ -103,6 +103,10 @@ pub struct Model {
     pub(crate) fixed_joints: Vec<String>,
     /// For each velocity column, the body whose joint owns it.
     pub(crate) u_body: Vec<BodyId>,
+    pub(crate) constraints: Vec<Box<dyn crate::constraint::Constraint>>,
+    pub(crate) forces: Vec<Box<dyn crate::force::ForceElement>>,
+    /// Total number of constraint rows.
+    pub(crate) n_rows: usize,
 }
 
 impl Model {
@@ -196,6 +200,22 @@ impl Model {
             b = self.bodies[id.0].parent;
         }
         false
+    }
+    /// The velocity constraints, in the order their rows appear in $A$.
+    pub fn constraints(&self) -> &[Box<dyn crate::constraint::Constraint>] {
+        &self.constraints
+    }
+    /// The force elements.
+    pub fn force_elements(&self) -> &[Box<dyn crate::force::ForceElement>] {
+        &self.forces
+    }
+    /// Number of constraint rows $m$ (rows of $A$).
+    pub fn n_constraint_rows(&self) -> usize {
+        self.n_rows
+    }
+    /// Number of independent velocities $n_v = n_u - m$.
+    pub fn nv(&self) -> usize {
+        self.nu - self.n_rows
     }
     /// Total mass of the bodies.
     pub fn total_mass(&self) -> f64 {

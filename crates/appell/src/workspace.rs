@@ -41,6 +41,7 @@ pub struct Workspace {
     pub(crate) w_omega: Vec<Matrix3xX<f64>>,
     pub(crate) a0_c: Vec<Vec3>,
     pub(crate) eps0: Vec<Vec3>,
+    pub(crate) red: crate::reduced::Reduced,
 }
 
 impl Workspace {
@@ -78,6 +79,7 @@ impl Workspace {
             w_omega: vec![Matrix3xX::zeros(nu); nb],
             a0_c: vec![Vec3::zeros(); nb],
             eps0: vec![Vec3::zeros(); nb],
+            red: crate::reduced::Reduced::new(model),
         }
     }
 
@@ -152,6 +154,74 @@ impl Workspace {
     /// Joint forces of the last inverse-dynamics call.
     pub fn tau(&self) -> &DVector<f64> {
         &self.tau
+    }
+
+    /// Constraint matrix $A$ ($m \times n_u$) of the last reduced evaluation.
+    pub fn constraint_matrix(&self) -> &DMatrix<f64> {
+        &self.red.a
+    }
+    /// Constraint right-hand side $b$.
+    pub fn constraint_rhs(&self) -> &DVector<f64> {
+        &self.red.b
+    }
+    /// $\gamma = \dot b - \dot A u$ of the last reduced evaluation.
+    pub fn constraint_gamma(&self) -> &DVector<f64> {
+        &self.red.gamma
+    }
+    /// Pseudo-velocity matrix $G$ ($n_u \times n_v$): $u = G v + g$.
+    pub fn g(&self) -> &DMatrix<f64> {
+        &self.red.gmat
+    }
+    /// The vector $g$ of $u = G v + g$.
+    pub fn g_vec(&self) -> &DVector<f64> {
+        &self.red.gvec
+    }
+    /// $w$ of $\dot u = G \dot v + w$.
+    pub fn w(&self) -> &DVector<f64> {
+        &self.red.w
+    }
+    /// Joint velocities $u$ of the last reduced evaluation.
+    pub fn u_full(&self) -> &DVector<f64> {
+        &self.red.u
+    }
+    /// Joint accelerations $\dot u$ of the last reduced evaluation.
+    pub fn udot_full(&self) -> &DVector<f64> {
+        &self.red.udot
+    }
+    /// Pseudo-accelerations $\dot v$ of the last reduced evaluation.
+    pub fn vdot(&self) -> &DVector<f64> {
+        &self.red.vdot
+    }
+    /// Reduced mass matrix $\tilde M = G^T M G$.
+    pub fn reduced_mass_matrix(&self) -> &DMatrix<f64> {
+        &self.red.mred
+    }
+    /// Reduced force vector $\tilde F = G^T(\tau - h - M w)$.
+    pub fn reduced_force(&self) -> &DVector<f64> {
+        &self.red.fred
+    }
+    /// Joint forces used by the last reduced evaluation (given plus force elements').
+    pub fn applied_tau(&self) -> &DVector<f64> {
+        &self.red.tau
+    }
+    /// Indices of the independent velocities (the pseudo-velocities), ascending.
+    pub fn independent(&self) -> &[usize] {
+        &self.red.indep
+    }
+    /// Indices of the dependent velocities, ascending.
+    pub fn dependent(&self) -> &[usize] {
+        &self.red.dep
+    }
+    /// Constraint residual $\max_r |(A u - b)_r|$ for joint velocities `u` on the stored $A$, $b$.
+    pub fn constraint_residual(&self, u: &[f64]) -> f64 {
+        let a = &self.red.a;
+        (0..a.nrows())
+            .map(|r| ((0..a.ncols()).map(|c| a[(r, c)] * u[c]).sum::<f64>() - self.red.b[r]).abs())
+            .fold(0.0, f64::max)
+    }
+    /// Smallest pivot of the dependent block relative to the largest entry of $A$.
+    pub fn partition_quality(&self) -> f64 {
+        self.red.quality
     }
 
     /// Removes every applied external force.

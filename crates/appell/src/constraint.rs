@@ -1,0 +1,390 @@
+//! Velocity constraints $A(q, t)\,u = b(q, t)$: the trait and the built-in constraints.
+//!
+//! A constraint contributes rows to $A$ and $b$ from the configuration (phase one, after
+//! [`update_positions`](crate::kinematics::update_positions)) and, once the velocities are
+//! known, the matching entries of
+//! $$\gamma = \dot b - \dot A\,u,$$
+//! the right-hand side of the differentiated constraint $A\dot u = \gamma$ (phase two, after
+//! [`update_kinematics`](crate::kinematics::update_kinematics)). $\gamma$ is formed from the
+//! velocity-product accelerations of the kinematics, never by finite differences.
+//!
+//! Built-ins: [`PointVelocity`] (a body point's velocity along a direction equals $b(t)$;
+//! with $b = 0$ and a body-fixed lateral direction it is a knife edge, the paper's
+//! "instantaneous centre of velocities" of an axle), [`RollingContact`] (a wheel rolling on a
+//! plane without slip, or with a given slip ratio, eq. (1)), and [`DrivenJoint`] (a
+//! rheonomic joint $q_j = f(t)$, e.g. the articulation angle ψ(t)).
+
+use std::fmt::Debug;
+use std::sync::Arc;
+
+use nalgebra::{DMatrixViewMut, Matrix3xX};
+
+use crate::model::{BodyId, Model};
+use crate::spatial::Vec3;
+use crate::structural::{for_each_ancestor_column, point_bias_acceleration};
+use crate::workspace::Workspace;
+
+/// A name that a constraint or force element refers to but the model lacks.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("refers to unknown {kind} '{name}'")]
+pub struct UnknownReference {
+    /// Kind of the missing element.
+    pub kind: crate::ElementKind,
+    /// Its name.
+    pub name: String,
+}
+
+/// Resolves a body name.
+pub fn resolve_body(model: &Model, name: &str) -> Result<BodyId, UnknownReference> {
+    model.body_id(name).ok_or_else(|| UnknownReference { kind: crate::ElementKind::Body, name: name.to_string() })
+}
+
+/// Clones a boxed constraint (implemented for every `Constraint + Clone`).
+pub trait ConstraintClone {
+    /// A boxed copy.
+    fn clone_box(&self) -> Box<dyn Constraint>;
+}
+
+impl<T: Constraint + Clone + 'static> ConstraintClone for T {
+    fn clone_box(&self) -> Box<dyn Constraint> {
+        Box::new(self.clone())
+    }
+}
+
+impl Clone for Box<dyn Constraint> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}
+
+/// A set of velocity constraints $A(q, t)\,u = b(q, t)$, linear in the joint velocities.
+///
+/// Implementations must be allocation-free in [`rows`](Self::rows) and
+/// [`gamma`](Self::gamma), and must not depend on anything but the model, the workspace's
+/// kinematics and `t`.
+pub trait Constraint: ConstraintClone + Debug + Send + Sync {
+    /// Unique name, used in error messages.
+    fn name(&self) -> &str;
+    /// Number of rows $m_c$.
+    fn dim(&self) -> usize;
+    /// Resolves body and joint names once the tree is built.
+    fn bind(&mut self, model: &Model) -> Result<(), UnknownReference>;
+    /// Writes the rows of $A$ (`a`: $m_c \times n_u$, zero on entry) and $b$ from the
+    /// current positions.
+    fn rows(&self, model: &Model, ws: &Workspace, t: f64, a: DMatrixViewMut<'_, f64>, b: &mut [f64]);
+    /// Writes $\gamma = \dot b - \dot A u$ from the current kinematics (positions and
+    /// velocities `u`).
+    fn gamma(&self, model: &Model, ws: &Workspace, t: f64, u: &[f64], gamma: &mut [f64]);
+}
+
+/// A time function with its first two derivatives, $t \mapsto (f, \dot f, \ddot f)$.
+#[derive(Clone)]
+pub struct TimeFunction(Arc<dyn Fn(f64) -> [f64; 3] + Send + Sync>);
+
+impl TimeFunction {
+    /// From a closure returning $(f, \dot f, \ddot f)$.
+    pub fn new(f: impl Fn(f64) -> [f64; 3] + Send + Sync + 'static) -> Self {
+        Self(Arc::new(f))
+    }
+    /// The constant $f(t) = c$.
+    pub fn constant(c: f64) -> Self {
+        Self::new(move |_| [c, 0.0, 0.0])
+    }
+    /// Evaluates $(f, \dot f, \ddot f)$ at `t`.
+    pub fn eval(&self, t: f64) -> [f64; 3] {
+        (self.0)(t)
+    }
+}
+
+impl Debug for TimeFunction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("TimeFunction")
+    }
+}
+
+/// A direction in space: fixed in the world, or fixed in a body (moving with it).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Direction {
+    /// World axes.
+    World(Vec3),
+    /// The body's own axes (body named by the constraint).
+    Body(Vec3),
+}
+
+/// The velocity of a body point along a direction equals $b(t)$:
+/// $n^T W_P\, u = b(t)$, with
+/// $\gamma = \dot b - \dot n \cdot v_P - n \cdot a^0_P$ ($a^0_P$: the point's
+/// velocity-product acceleration; $\dot n = \omega \times n$ for a body-fixed direction).
+///
+/// With $b = 0$ and a body-fixed lateral direction this is a knife edge.
+#[derive(Clone, Debug)]
+pub struct PointVelocity {
+    name: String,
+    body_name: String,
+    body: Option<BodyId>,
+    point: Vec3,
+    direction: Direction,
+    value: Option<TimeFunction>,
+}
+
+impl PointVelocity {
+    /// The point `point` (body axes) of `body` has no velocity along `direction`.
+    pub fn new(name: impl Into<String>, body: impl Into<String>, point: Vec3, direction: Direction) -> Self {
+        Self { name: name.into(), body_name: body.into(), body: None, point, direction, value: None }
+    }
+    /// A knife edge: no velocity of `point` along the body-fixed `lateral` axis.
+    pub fn knife_edge(name: impl Into<String>, body: impl Into<String>, point: Vec3, lateral: Vec3) -> Self {
+        Self::new(name, body, point, Direction::Body(lateral))
+    }
+    /// Prescribes the velocity $b(t)$ instead of zero.
+    pub fn with_value(mut self, value: TimeFunction) -> Self {
+        self.value = Some(value);
+        self
+    }
+    fn geometry(&self, ws: &Workspace) -> (BodyId, Vec3, Vec3) {
+        let body = self.body.expect("bound");
+        let pose = ws.pose(body);
+        let p = pose.act_point(&self.point);
+        let n = match &self.direction {
+            Direction::World(n) => *n,
+            Direction::Body(n) => pose.rotation * n,
+        };
+        (body, p, n)
+    }
+}
+
+impl Constraint for PointVelocity {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn dim(&self) -> usize {
+        1
+    }
+    fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
+        self.body = Some(resolve_body(model, &self.body_name)?);
+        Ok(())
+    }
+    fn rows(&self, model: &Model, ws: &Workspace, t: f64, mut a: DMatrixViewMut<'_, f64>, b: &mut [f64]) {
+        let (body, p, n) = self.geometry(ws);
+        let r = p - ws.origin();
+        for_each_ancestor_column(model, body, |k| {
+            let c = ws.joint_jacobian().column(k);
+            let w = Vec3::new(c[0], c[1], c[2]);
+            let v = Vec3::new(c[3], c[4], c[5]) + w.cross(&r);
+            a[(0, k)] = n.dot(&v);
+        });
+        b[0] = self.value.as_ref().map_or(0.0, |f| f.eval(t)[0]);
+    }
+    fn gamma(&self, _model: &Model, ws: &Workspace, t: f64, _u: &[f64], gamma: &mut [f64]) {
+        let (body, p, n) = self.geometry(ws);
+        let v = ws.point_velocity(body, &p);
+        let a0 = point_bias_acceleration(ws, body, &p);
+        let ndot = match &self.direction {
+            Direction::World(_) => Vec3::zeros(),
+            Direction::Body(_) => ws.angular_velocity_world(body).cross(&n),
+        };
+        let bdot = self.value.as_ref().map_or(0.0, |f| f.eval(t)[1]);
+        gamma[0] = bdot - ndot.dot(&v) - n.dot(&a0);
+    }
+}
+
+/// A plane surface for rolling contacts: a point on it and its upward unit normal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    /// A point of the plane (world).
+    pub point: Vec3,
+    /// Upward normal (world; normalised on construction).
+    pub normal: Vec3,
+}
+
+impl Plane {
+    /// The horizontal plane $z = h$.
+    pub fn horizontal(h: f64) -> Self {
+        Self { point: Vec3::new(0.0, 0.0, h), normal: Vec3::z() }
+    }
+}
+
+/// A thin wheel (disc of radius $r$, spin axis $a$ fixed in the wheel body through its centre
+/// $C$) rolling on a plane with normal $n$, eq. (1) of the paper.
+///
+/// The contact point is $P = C + r\,d$ with $d = -(n - (n\cdot a)a)/|n - (n\cdot a)a|$, the
+/// longitudinal direction $e_1 = a \times n / |a \times n|$ and the lateral one
+/// $e_2 = n \times e_1$. With the rolling speed $\rho = -(\omega \times r d)\cdot e_1$ the rows are
+/// $$e_1 \cdot v_C = (1 - \delta)\,\rho \quad\text{(longitudinal, slip ratio } \delta(t)\text{)},\qquad
+///   e_2 \cdot (v_C + \omega \times r d) = 0 \quad\text{(lateral, optional)}.$$
+/// With $\delta = 0$ both say that the wheel's material point at the contact does not move
+/// tangentially. The normal direction is left to the geometry (holonomic) or to a tyre force.
+#[derive(Clone, Debug)]
+pub struct RollingContact {
+    name: String,
+    body_name: String,
+    body: Option<BodyId>,
+    axis: Vec3,
+    centre: Vec3,
+    radius: f64,
+    plane: Plane,
+    slip: Option<TimeFunction>,
+    lateral: bool,
+}
+
+impl RollingContact {
+    /// Rolling without slip, longitudinal and lateral, of the wheel `body` (spin `axis` and
+    /// `centre` in body axes, `radius`) on `plane`.
+    pub fn new(name: impl Into<String>, body: impl Into<String>, centre: Vec3, axis: Vec3, radius: f64, plane: Plane) -> Self {
+        Self {
+            name: name.into(),
+            body_name: body.into(),
+            body: None,
+            axis: axis.normalize(),
+            centre,
+            radius,
+            plane: Plane { point: plane.point, normal: plane.normal.normalize() },
+            slip: None,
+            lateral: true,
+        }
+    }
+    /// Prescribes the slip ratio $\delta(t)$ of the longitudinal row.
+    pub fn with_slip(mut self, slip: TimeFunction) -> Self {
+        self.slip = Some(slip);
+        self
+    }
+    /// Keeps only the longitudinal row (lateral motion left to side forces).
+    pub fn longitudinal_only(mut self) -> Self {
+        self.lateral = false;
+        self
+    }
+    /// (body, centre, spin axis, contact offset r d, e1, e2) in world axes.
+    fn geometry(&self, ws: &Workspace) -> (BodyId, Vec3, Vec3, Vec3, Vec3, Vec3) {
+        let body = self.body.expect("bound");
+        let pose = ws.pose(body);
+        let c = pose.act_point(&self.centre);
+        let a = pose.rotation * self.axis;
+        let n = self.plane.normal;
+        let d = -(n - a * n.dot(&a)).normalize();
+        let e1 = a.cross(&n).normalize();
+        let e2 = n.cross(&e1);
+        (body, c, a, d * self.radius, e1, e2)
+    }
+}
+
+impl Constraint for RollingContact {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn dim(&self) -> usize {
+        if self.lateral { 2 } else { 1 }
+    }
+    fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
+        self.body = Some(resolve_body(model, &self.body_name)?);
+        Ok(())
+    }
+    fn rows(&self, model: &Model, ws: &Workspace, t: f64, mut a: DMatrixViewMut<'_, f64>, b: &mut [f64]) {
+        let (body, c, _, rd, e1, e2) = self.geometry(ws);
+        let keep = 1.0 - self.slip.as_ref().map_or(0.0, |s| s.eval(t)[0]);
+        let r = c - ws.origin();
+        for_each_ancestor_column(model, body, |k| {
+            let col = ws.joint_jacobian().column(k);
+            let w = Vec3::new(col[0], col[1], col[2]);
+            let vc = Vec3::new(col[3], col[4], col[5]) + w.cross(&r);
+            let spin = w.cross(&rd);
+            a[(0, k)] = e1.dot(&vc) + keep * e1.dot(&spin);
+            if self.lateral {
+                a[(1, k)] = e2.dot(&(vc + spin));
+            }
+        });
+        b[0] = 0.0;
+        if self.lateral {
+            b[1] = 0.0;
+        }
+    }
+    fn gamma(&self, _model: &Model, ws: &Workspace, t: f64, _u: &[f64], gamma: &mut [f64]) {
+        let (body, c, a, rd, e1, e2) = self.geometry(ws);
+        let (keep, keep_dot) = match &self.slip {
+            Some(s) => {
+                let [d, dd, _] = s.eval(t);
+                (1.0 - d, -dd)
+            }
+            None => (1.0, 0.0),
+        };
+        let n = self.plane.normal;
+        let w = ws.angular_velocity_world(body);
+        let vc = ws.point_velocity(body, &c);
+        let spin = w.cross(&rd);
+        // Velocity-product accelerations of the centre and of the body rotation.
+        let a0c = point_bias_acceleration(ws, body, &c);
+        let eps0 = ws.acc0[body.0].angular;
+        // Time derivatives of the geometry: the axis turns with the wheel, the plane is fixed.
+        let adot = w.cross(&a);
+        let p = n - a * n.dot(&a);
+        let pn = p.norm();
+        let pdot = -(adot * n.dot(&a) + a * n.dot(&adot));
+        let ddot = -(pdot - p * (p.dot(&pdot) / (pn * pn))) / pn;
+        let rddot = ddot * self.radius;
+        let x = a.cross(&n);
+        let xn = x.norm();
+        let xdot = adot.cross(&n);
+        let e1dot = (xdot - x * (x.dot(&xdot) / (xn * xn))) / xn;
+        let e2dot = n.cross(&e1dot);
+        // Row 1: e1·v_C + k e1·(ω × r d) = 0.
+        let spin_acc0 = eps0.cross(&rd) + w.cross(&rddot);
+        gamma[0] = -(e1dot.dot(&vc) + e1.dot(&a0c) + keep_dot * e1.dot(&spin) + keep * (e1dot.dot(&spin) + e1.dot(&spin_acc0)));
+        if self.lateral {
+            gamma[1] = -(e2dot.dot(&(vc + spin)) + e2.dot(&(a0c + spin_acc0)));
+        }
+    }
+}
+
+/// A driven (rheonomic) one-degree-of-freedom joint: $u_j = \dot f(t)$, so that
+/// $q_j = f(t)$ when started at $q_j(0) = f(0)$; $\gamma = \ddot f$.
+#[derive(Clone, Debug)]
+pub struct DrivenJoint {
+    name: String,
+    joint: String,
+    column: Option<usize>,
+    motion: TimeFunction,
+}
+
+impl DrivenJoint {
+    /// Drives the joint named `joint` along `motion`.
+    pub fn new(name: impl Into<String>, joint: impl Into<String>, motion: TimeFunction) -> Self {
+        Self { name: name.into(), joint: joint.into(), column: None, motion }
+    }
+    /// The prescribed motion.
+    pub fn motion(&self) -> &TimeFunction {
+        &self.motion
+    }
+    /// Velocity column of the driven joint (after binding).
+    pub fn column(&self) -> Option<usize> {
+        self.column
+    }
+}
+
+impl Constraint for DrivenJoint {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn dim(&self) -> usize {
+        1
+    }
+    fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
+        let missing = || UnknownReference { kind: crate::ElementKind::Joint, name: self.joint.clone() };
+        let j = model.joint(&self.joint).ok_or_else(missing)?;
+        if j.nu() != 1 {
+            return Err(missing());
+        }
+        self.column = Some(j.u_index);
+        Ok(())
+    }
+    fn rows(&self, _model: &Model, _ws: &Workspace, t: f64, mut a: DMatrixViewMut<'_, f64>, b: &mut [f64]) {
+        a[(0, self.column.expect("bound"))] = 1.0;
+        b[0] = self.motion.eval(t)[1];
+    }
+    fn gamma(&self, _model: &Model, _ws: &Workspace, t: f64, _u: &[f64], gamma: &mut [f64]) {
+        gamma[0] = self.motion.eval(t)[2];
+    }
+}
+
+/// Jacobian of a body point as a helper for constraint implementations (3 × nu, world).
+pub fn point_jacobian_of(model: &Model, ws: &Workspace, body: BodyId, point_world: &Vec3, out: &mut Matrix3xX<f64>) {
+    crate::structural::point_jacobian(model, ws, body, point_world, out);
+}

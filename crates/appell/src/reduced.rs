@@ -1,0 +1,579 @@
+//! Pseudo-velocities and the reduced (Maggi / Gibbs–Appell) equations of a constrained tree.
+//!
+//! The constraints of the model stack into $A(q,t)\,u = b(q,t)$ ($m$ rows). A partition of
+//! the joint velocities into $n_v = n_u - m$ independent ones $v$ (the pseudo-velocities) and
+//! $m$ dependent ones $u_d$ with an invertible block $A_d$ gives
+//! $$u = G v + g,\qquad G = \begin{bmatrix} I \\ -A_d^{-1} A_i \end{bmatrix},\qquad
+//!   g = \begin{bmatrix} 0 \\ A_d^{-1} b \end{bmatrix},$$
+//! (rows in the partition's order), $A G = 0$, $A g = b$, and from $A \dot u = \gamma$,
+//! $\dot u = G \dot v + w$ with $w = [0;\ A_d^{-1}\gamma]$: no derivative of $G$ is formed.
+//! Projecting the tree's equations $M \dot u + h = \tau$ on $G$ gives the reduced equations
+//! $$\tilde M \dot v = \tilde F,\qquad \tilde M = G^T M G,\qquad \tilde F = G^T(\tau - h - M w),$$
+//! the paper's eqs. (16)-(17) with the structural matrices $\tilde W = W G$ of (11)-(12).
+//!
+//! The partition is chosen by complete pivoting on $A$ ([`choose_partition`]) or named by the
+//! user ([`set_partition`]); [`reduced_dynamics`] reports through
+//! [`Workspace::partition_quality`] when the dependent block becomes ill-conditioned, and
+//! [`switch_partition`] re-chooses it and carries the state over.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::dynamics::{bias_current, cholesky_in_place, cholesky_solve, crba};
+use crate::error::{DynamicsError, check_input};
+use crate::kinematics::{update_positions, update_velocities};
+use crate::model::Model;
+use crate::workspace::Workspace;
+
+/// Below this ratio of the current partition's smallest pivot to the best available one,
+/// [`Workspace::partition_needs_switch`] is true.
+pub const SWITCH_RATIO: f64 = 0.2;
+
+/// Relative pivot size below which rows count as linearly dependent.
+pub const RANK_TOL: f64 = 1e-10;
+
+/// Preallocated buffers of the reduced equations.
+#[derive(Clone, Debug)]
+pub(crate) struct Reduced {
+    pub m: usize,
+    pub a: DMatrix<f64>,
+    pub b: DVector<f64>,
+    pub gamma: DVector<f64>,
+    pub row_owner: Vec<usize>,
+    pub indep: Vec<usize>,
+    pub dep: Vec<usize>,
+    pub lu: DMatrix<f64>,
+    pub piv: Vec<usize>,
+    pub work: DMatrix<f64>,
+    pub work_b: DVector<f64>,
+    pub rows: Vec<usize>,
+    pub cols: Vec<usize>,
+    pub gmat: DMatrix<f64>,
+    pub gvec: DVector<f64>,
+    pub w: DVector<f64>,
+    pub u: DVector<f64>,
+    pub udot: DVector<f64>,
+    pub tau: DVector<f64>,
+    pub mg: DMatrix<f64>,
+    pub mred: DMatrix<f64>,
+    pub fred: DVector<f64>,
+    pub vdot: DVector<f64>,
+    pub tmp: DVector<f64>,
+    pub quality: f64,
+    pub best_quality: f64,
+    pub chosen: bool,
+}
+
+impl Reduced {
+    pub(crate) fn new(model: &Model) -> Self {
+        let (m, nu) = (model.n_constraint_rows(), model.nu());
+        let nv = nu - m;
+        let mut row_owner = Vec::with_capacity(m);
+        for (i, c) in model.constraints().iter().enumerate() {
+            row_owner.extend(std::iter::repeat_n(i, c.dim()));
+        }
+        Self {
+            m,
+            a: DMatrix::zeros(m, nu),
+            b: DVector::zeros(m),
+            gamma: DVector::zeros(m),
+            row_owner,
+            indep: (0..nv).collect(),
+            dep: (nv..nu).collect(),
+            lu: DMatrix::zeros(m, m),
+            piv: vec![0; m],
+            work: DMatrix::zeros(m, nu),
+            work_b: DVector::zeros(m),
+            rows: vec![0; m],
+            cols: vec![0; nu],
+            gmat: DMatrix::zeros(nu, nv),
+            gvec: DVector::zeros(nu),
+            w: DVector::zeros(nu),
+            u: DVector::zeros(nu),
+            udot: DVector::zeros(nu),
+            tau: DVector::zeros(nu),
+            mg: DMatrix::zeros(nu, nv),
+            mred: DMatrix::zeros(nv, nv),
+            fred: DVector::zeros(nv),
+            vdot: DVector::zeros(nv),
+            tmp: DVector::zeros(nu),
+            quality: 1.0,
+            best_quality: 1.0,
+            chosen: m == 0,
+        }
+    }
+}
+
+/// Stacks the constraint rows $A$, $b$ on the current positions.
+fn fill_constraints(model: &Model, ws: &mut Workspace, t: f64) {
+    let mut red = std::mem::replace(&mut ws.red, Reduced::empty());
+    red.a.fill(0.0);
+    let mut row = 0;
+    for c in model.constraints() {
+        let d = c.dim();
+        c.rows(model, ws, t, red.a.rows_mut(row, d), &mut red.b.as_mut_slice()[row..row + d]);
+        row += d;
+    }
+    ws.red = red;
+}
+
+impl Reduced {
+    fn empty() -> Self {
+        Self {
+            m: 0,
+            a: DMatrix::zeros(0, 0),
+            b: DVector::zeros(0),
+            gamma: DVector::zeros(0),
+            row_owner: Vec::new(),
+            indep: Vec::new(),
+            dep: Vec::new(),
+            lu: DMatrix::zeros(0, 0),
+            piv: Vec::new(),
+            work: DMatrix::zeros(0, 0),
+            work_b: DVector::zeros(0),
+            rows: Vec::new(),
+            cols: Vec::new(),
+            gmat: DMatrix::zeros(0, 0),
+            gvec: DVector::zeros(0),
+            w: DVector::zeros(0),
+            u: DVector::zeros(0),
+            udot: DVector::zeros(0),
+            tau: DVector::zeros(0),
+            mg: DMatrix::zeros(0, 0),
+            mred: DMatrix::zeros(0, 0),
+            fred: DVector::zeros(0),
+            vdot: DVector::zeros(0),
+            tmp: DVector::zeros(0),
+            quality: 1.0,
+            best_quality: 1.0,
+            chosen: true,
+        }
+    }
+
+    /// Complete-pivoting elimination on a copy of $A$: the best dependent columns, the
+    /// smallest pivot relative to the largest entry, or the rows that could not be pivoted.
+    fn best_partition(&mut self, model: &Model) -> Result<f64, DynamicsError> {
+        let (m, nu) = (self.m, self.a.ncols());
+        self.work.copy_from(&self.a);
+        self.work_b.copy_from(&self.b);
+        for (i, r) in self.rows.iter_mut().enumerate() {
+            *r = i;
+        }
+        for (j, c) in self.cols.iter_mut().enumerate() {
+            *c = j;
+        }
+        let scale = self.a.iter().fold(0.0f64, |s, x| s.max(x.abs())).max(f64::MIN_POSITIVE);
+        let mut min_pivot = f64::INFINITY;
+        for k in 0..m {
+            let (mut pr, mut pc, mut best) = (k, k, -1.0);
+            for r in k..m {
+                for c in k..nu {
+                    let x = self.work[(self.rows[r], self.cols[c])].abs();
+                    if x > best {
+                        (pr, pc, best) = (r, c, x);
+                    }
+                }
+            }
+            if best <= RANK_TOL * scale {
+                let bscale = self.b.iter().fold(0.0f64, |s, x| s.max(x.abs())).max(1.0);
+                let conflicting = (k..m).any(|r| self.work_b[self.rows[r]].abs() > 1e-9 * bscale);
+                let mut names: Vec<String> =
+                    (k..m).map(|r| model.constraints()[self.row_owner[self.rows[r]]].name().to_string()).collect();
+                names.dedup();
+                return Err(if conflicting {
+                    DynamicsError::ConflictingConstraints { constraints: names }
+                } else {
+                    DynamicsError::RedundantConstraints { constraints: names }
+                });
+            }
+            min_pivot = min_pivot.min(best);
+            self.rows.swap(k, pr);
+            self.cols.swap(k, pc);
+            let (prow, pcol) = (self.rows[k], self.cols[k]);
+            let p = self.work[(prow, pcol)];
+            for r in k + 1..m {
+                let row = self.rows[r];
+                let f = self.work[(row, pcol)] / p;
+                if f != 0.0 {
+                    for c in k..nu {
+                        let col = self.cols[c];
+                        self.work[(row, col)] -= f * self.work[(prow, col)];
+                    }
+                    self.work_b[row] -= f * self.work_b[prow];
+                }
+            }
+        }
+        Ok(if m == 0 { 1.0 } else { min_pivot / scale })
+    }
+
+    fn set_from_cols(&mut self) {
+        let (m, nu) = (self.m, self.a.ncols());
+        let mut dep: Vec<usize> = self.cols[..m].to_vec();
+        dep.sort_unstable();
+        let mut indep: Vec<usize> = (0..nu).filter(|c| !dep.contains(c)).collect();
+        indep.sort_unstable();
+        self.dep.copy_from_slice(&dep);
+        self.indep.copy_from_slice(&indep);
+    }
+
+    /// LU factorization with partial pivoting of $A_d$; the smallest pivot relative to the
+    /// largest entry of $A$, or `None` when singular.
+    fn factor(&mut self) -> Option<f64> {
+        let m = self.m;
+        for (r, row) in (0..m).enumerate() {
+            for (c, &col) in self.dep.iter().enumerate() {
+                self.lu[(r, c)] = self.a[(row, col)];
+            }
+        }
+        let scale = self.a.iter().fold(0.0f64, |s, x| s.max(x.abs())).max(f64::MIN_POSITIVE);
+        let mut min_pivot = f64::INFINITY;
+        for k in 0..m {
+            let mut p = k;
+            for r in k + 1..m {
+                if self.lu[(r, k)].abs() > self.lu[(p, k)].abs() {
+                    p = r;
+                }
+            }
+            self.piv[k] = p;
+            if p != k {
+                self.lu.swap_rows(k, p);
+            }
+            let d = self.lu[(k, k)];
+            if d.abs() <= RANK_TOL * scale {
+                return None;
+            }
+            min_pivot = min_pivot.min(d.abs());
+            for r in k + 1..m {
+                let f = self.lu[(r, k)] / d;
+                self.lu[(r, k)] = f;
+                for c in k + 1..m {
+                    self.lu[(r, c)] -= f * self.lu[(k, c)];
+                }
+            }
+        }
+        Some(if m == 0 { 1.0 } else { min_pivot / scale })
+    }
+
+    /// Solves $A_d x = y$ in place (y of length m).
+    fn solve(lu: &DMatrix<f64>, piv: &[usize], y: &mut [f64]) {
+        let m = piv.len();
+        for k in 0..m {
+            y.swap(k, piv[k]);
+        }
+        for i in 0..m {
+            let mut s = y[i];
+            for k in 0..i {
+                s -= lu[(i, k)] * y[k];
+            }
+            y[i] = s;
+        }
+        for i in (0..m).rev() {
+            let mut s = y[i];
+            for k in i + 1..m {
+                s -= lu[(i, k)] * y[k];
+            }
+            y[i] = s / lu[(i, i)];
+        }
+    }
+
+    /// Forms $G$ and $g$ from the factorization.
+    fn form_g(&mut self) {
+        let (m, nv) = (self.m, self.indep.len());
+        self.gmat.fill(0.0);
+        self.gvec.fill(0.0);
+        let mut y = [0.0f64; 64];
+        let big = m > y.len();
+        for (j, &col) in self.indep.iter().enumerate() {
+            self.gmat[(col, j)] = 1.0;
+            if m == 0 {
+                continue;
+            }
+            if big {
+                for r in 0..m {
+                    self.tmp[r] = -self.a[(r, col)];
+                }
+                Self::solve(&self.lu, &self.piv, &mut self.tmp.as_mut_slice()[..m]);
+                for (r, &d) in self.dep.iter().enumerate() {
+                    self.gmat[(d, j)] = self.tmp[r];
+                }
+            } else {
+                for (r, yr) in y.iter_mut().enumerate().take(m) {
+                    *yr = -self.a[(r, col)];
+                }
+                Self::solve(&self.lu, &self.piv, &mut y[..m]);
+                for (r, &d) in self.dep.iter().enumerate() {
+                    self.gmat[(d, j)] = y[r];
+                }
+            }
+        }
+        let _ = nv;
+        if m > 0 {
+            for r in 0..m {
+                self.tmp[r] = self.b[r];
+            }
+            Self::solve(&self.lu, &self.piv, &mut self.tmp.as_mut_slice()[..m]);
+            for (r, &d) in self.dep.iter().enumerate() {
+                self.gvec[d] = self.tmp[r];
+            }
+        }
+    }
+}
+
+/// Chooses the independent velocities by complete pivoting on $A(q, t)$ (largest pivots
+/// become dependent). Errors name redundant or conflicting constraints.
+pub fn choose_partition(model: &Model, ws: &mut Workspace, t: f64, q: &[f64]) -> Result<(), DynamicsError> {
+    update_positions(model, ws, q)?;
+    fill_constraints(model, ws, t);
+    let red = &mut ws.red;
+    red.best_quality = red.best_partition(model)?;
+    red.set_from_cols();
+    red.quality = red.factor().ok_or(DynamicsError::SingularPartition)?;
+    red.chosen = true;
+    Ok(())
+}
+
+/// Names the independent velocities (by [`Model::u_names`]); the others become dependent.
+/// Errors when the names are unknown, their number is not $n_v$, or $A_d$ is singular at `q`.
+pub fn set_partition(model: &Model, ws: &mut Workspace, t: f64, q: &[f64], independent: &[&str]) -> Result<(), DynamicsError> {
+    let mut idx = Vec::with_capacity(independent.len());
+    for name in independent {
+        idx.push(model.u_index(name).ok_or_else(|| DynamicsError::UnknownVelocity { name: name.to_string() })?);
+    }
+    idx.sort_unstable();
+    idx.dedup();
+    if idx.len() != model.nv() {
+        return Err(DynamicsError::Dimension { what: "independent velocities", expected: model.nv(), got: idx.len() });
+    }
+    update_positions(model, ws, q)?;
+    fill_constraints(model, ws, t);
+    let red = &mut ws.red;
+    red.indep.copy_from_slice(&idx);
+    let dep: Vec<usize> = (0..model.nu()).filter(|c| !idx.contains(c)).collect();
+    red.dep.copy_from_slice(&dep);
+    red.quality = red.factor().ok_or(DynamicsError::SingularPartition)?;
+    red.best_quality = red.quality;
+    red.chosen = true;
+    Ok(())
+}
+
+/// The joint velocities $u = G(q,t) v + g(q,t)$ of pseudo-velocities `v` (readable as
+/// [`Workspace::u_full`]); leaves $A$, $b$, $G$, $g$ and the positions current. Chooses a
+/// partition first if none was chosen.
+pub fn velocities_from_pseudo(model: &Model, ws: &mut Workspace, t: f64, q: &[f64], v: &[f64]) -> Result<(), DynamicsError> {
+    check_input("v", v, model.nv())?;
+    if ws.red.chosen {
+        update_positions(model, ws, q)?;
+        if ws.red.m > 0 {
+            fill_constraints(model, ws, t);
+        }
+    } else {
+        choose_partition(model, ws, t, q)?;
+    }
+    let red = &mut ws.red;
+    if red.m == 0 {
+        red.u.copy_from_slice(v);
+        return Ok(());
+    }
+    red.quality = red.factor().ok_or(DynamicsError::SingularPartition)?;
+    red.form_g();
+    for k in 0..red.u.len() {
+        red.u[k] = red.gvec[k];
+    }
+    for (j, &col) in red.indep.iter().enumerate() {
+        red.u[col] = v[j];
+    }
+    for &d in &red.dep {
+        let mut s = red.gvec[d];
+        for (j, vj) in v.iter().enumerate() {
+            s += red.gmat[(d, j)] * vj;
+        }
+        red.u[d] = s;
+    }
+    Ok(())
+}
+
+/// The reduced equations' right-hand side: pseudo-accelerations $\dot v = \tilde M^{-1}\tilde F$
+/// at time `t`, coordinates `q`, pseudo-velocities `v` and joint forces `tau` (`None`: zero),
+/// with every force element of the model applied.
+///
+/// Pipeline: positions → $A, b$ → $G, g$ → $u = G v + g$ → velocities → $\gamma$, $w$ →
+/// force elements → $M$ (CRBA), $h$ (RNEA) → $\tilde M$, $\tilde F$ → Cholesky solve. Also
+/// leaves $\dot u = G\dot v + w$ ([`Workspace::udot_full`]). Without constraints $G = I$ and
+/// this is forward dynamics by CRBA. Allocation-free.
+pub fn reduced_dynamics<'w>(
+    model: &Model,
+    ws: &'w mut Workspace,
+    t: f64,
+    q: &[f64],
+    v: &[f64],
+    tau: Option<&[f64]>,
+) -> Result<&'w DVector<f64>, DynamicsError> {
+    if let Some(tau) = tau {
+        check_input("tau", tau, model.nu())?;
+    }
+    velocities_from_pseudo(model, ws, t, q, v)?;
+    let u = std::mem::replace(&mut ws.red.u, DVector::zeros(0));
+    let result = reduced_with_u(model, ws, t, q, u.as_slice(), tau);
+    ws.red.u = u;
+    result?;
+    Ok(&ws.red.vdot)
+}
+
+fn reduced_with_u(model: &Model, ws: &mut Workspace, t: f64, q: &[f64], u: &[f64], tau: Option<&[f64]>) -> Result<(), DynamicsError> {
+    update_velocities(model, ws, u)?;
+    let m = ws.red.m;
+    if m > 0 {
+        let mut gamma = std::mem::replace(&mut ws.red.gamma, DVector::zeros(0));
+        let mut row = 0;
+        for c in model.constraints() {
+            let d = c.dim();
+            c.gamma(model, ws, t, u, &mut gamma.as_mut_slice()[row..row + d]);
+            row += d;
+        }
+        let red = &mut ws.red;
+        red.w.fill(0.0);
+        for r in 0..m {
+            red.tmp[r] = gamma[r];
+        }
+        Reduced::solve(&red.lu, &red.piv, &mut red.tmp.as_mut_slice()[..m]);
+        for (r, &d) in red.dep.iter().enumerate() {
+            red.w[d] = red.tmp[r];
+        }
+        red.gamma = gamma;
+    }
+    // Applied loads.
+    ws.clear_external_forces();
+    let mut tau_all = std::mem::replace(&mut ws.red.tau, DVector::zeros(0));
+    match tau {
+        Some(x) => tau_all.copy_from_slice(x),
+        None => tau_all.fill(0.0),
+    }
+    for f in model.force_elements() {
+        if let Err(fault) = f.apply(model, ws, t, q, u, tau_all.as_mut_slice()) {
+            ws.red.tau = tau_all;
+            return Err(DynamicsError::ForceElement { element: f.name().to_string(), fault });
+        }
+    }
+    let bad = tau_all.iter().copied().find(|x| !x.is_finite());
+    let bad_ext = ws.ext.iter().flat_map(|f| f.angular.iter().chain(f.linear.iter())).copied().find(|x| !x.is_finite());
+    if let Some(value) = bad.or(bad_ext) {
+        ws.red.tau = tau_all;
+        let element = model.force_elements().first().map_or_else(String::new, |f| f.name().to_string());
+        return Err(DynamicsError::ForceElement { element, fault: crate::force::ForceFault::NonFinite { value } });
+    }
+    crba(model, ws);
+    bias_current(model, ws);
+    let red = &mut ws.red;
+    // tmp = tau - h - M w
+    for k in 0..tau_all.len() {
+        red.tmp[k] = tau_all[k] - ws.h[k];
+    }
+    red.tau = tau_all;
+    if m == 0 {
+        ws.chol.copy_from(&ws.mass);
+        cholesky_in_place(&mut ws.chol).ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
+        red.vdot.copy_from(&red.tmp);
+        cholesky_solve(&ws.chol, &mut red.vdot);
+        red.udot.copy_from(&red.vdot);
+        return Ok(());
+    }
+    red.tmp.gemv(-1.0, &ws.mass, &red.w, 1.0);
+    red.mg.gemm(1.0, &ws.mass, &red.gmat, 0.0);
+    red.gmat.tr_mul_to(&red.mg, &mut red.mred);
+    red.gmat.tr_mul_to(&red.tmp, &mut red.fred);
+    red.vdot.copy_from(&red.fred);
+    let mut l = std::mem::replace(&mut red.mg, DMatrix::zeros(0, 0));
+    // Factor the reduced mass matrix in a copy (mred stays readable).
+    let nv = red.mred.nrows();
+    let mut fac = std::mem::replace(&mut ws.chol, DMatrix::zeros(0, 0));
+    let ok = {
+        let mut f = fac.view_mut((0, 0), (nv, nv));
+        f.copy_from(&red.mred);
+        chol_view(&mut f)
+    };
+    if ok {
+        solve_view(&fac.view((0, 0), (nv, nv)), red.vdot.as_mut_slice());
+    }
+    ws.chol = fac;
+    std::mem::swap(&mut red.mg, &mut l);
+    if !ok {
+        return Err(DynamicsError::ReducedMassNotPositiveDefinite);
+    }
+    red.udot.copy_from(&red.w);
+    red.udot.gemv(1.0, &red.gmat, &red.vdot, 1.0);
+    Ok(())
+}
+
+fn chol_view(a: &mut nalgebra::DMatrixViewMut<'_, f64>) -> bool {
+    let n = a.nrows();
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if d <= 0.0 || !d.is_finite() {
+            return false;
+        }
+        let l = d.sqrt();
+        a[(j, j)] = l;
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / l;
+        }
+    }
+    true
+}
+
+fn solve_view(l: &nalgebra::DMatrixView<'_, f64>, b: &mut [f64]) {
+    let n = l.nrows();
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}
+
+/// Whether the current partition's dependent block has become ill-conditioned: its smallest
+/// pivot is below [`SWITCH_RATIO`] of the best partition's at the current $A$ (from the last
+/// [`reduced_dynamics`] or [`velocities_from_pseudo`]). Costs one complete-pivoting
+/// elimination; call it once per accepted step, not per evaluation.
+pub fn partition_needs_switch(model: &Model, ws: &mut Workspace) -> Result<bool, DynamicsError> {
+    let red = &mut ws.red;
+    if red.m == 0 {
+        return Ok(false);
+    }
+    let best = red.best_partition(model)?;
+    red.best_quality = best;
+    Ok(red.quality < SWITCH_RATIO * best)
+}
+
+/// Re-chooses the partition at $(t, q)$ and maps the pseudo-velocities: `v` (old partition)
+/// is replaced by the independent components of $u = G_{old} v + g_{old}$ under the new one.
+pub fn switch_partition(model: &Model, ws: &mut Workspace, t: f64, q: &[f64], v: &mut [f64]) -> Result<(), DynamicsError> {
+    velocities_from_pseudo(model, ws, t, q, v)?;
+    let u = ws.red.u.clone();
+    choose_partition(model, ws, t, q)?;
+    for (j, &col) in ws.red.indep.iter().enumerate() {
+        v[j] = u[col];
+    }
+    Ok(())
+}
+
+/// Pseudo-velocities for given joint velocities $u$ under the current partition: the
+/// independent components (the dependent ones are implied by the constraints).
+pub fn pseudo_from_velocities(ws: &Workspace, u: &[f64], v: &mut [f64]) {
+    for (j, &col) in ws.red.indep.iter().enumerate() {
+        v[j] = u[col];
+    }
+}
