@@ -2,6 +2,7 @@
 //! parsing so that it can be tested and reused.
 #![deny(missing_docs)]
 
+pub mod classic;
 pub mod error;
 pub mod inspect;
 pub mod state_file;

@@ -371,21 +371,36 @@ impl ModelBuilder {
         for c in &self.constraints {
             let mut c = c.clone();
             if !names.insert(c.name().to_string()) {
-                return Err(ModelError::DuplicateName { kind: ElementKind::Constraint, name: c.name().to_string() });
+                return Err(ModelError::DuplicateName {
+                    kind: ElementKind::Constraint,
+                    name: c.name().to_string(),
+                });
             }
-            c.bind(&model).map_err(|e| ModelError::UnknownReference { owner: c.name().to_string(), missing: e })?;
+            c.bind(&model).map_err(|e| ModelError::UnknownReference {
+                owner: c.name().to_string(),
+                missing: e,
+            })?;
             model.n_rows += c.dim();
             model.constraints.push(c);
         }
         if model.n_rows > model.nu {
-            return Err(ModelError::TooManyConstraints { rows: model.n_rows, velocities: model.nu });
+            return Err(ModelError::TooManyConstraints {
+                rows: model.n_rows,
+                velocities: model.nu,
+            });
         }
         for f in &self.forces {
             let mut f = f.clone();
             if !names.insert(f.name().to_string()) {
-                return Err(ModelError::DuplicateName { kind: ElementKind::ForceElement, name: f.name().to_string() });
+                return Err(ModelError::DuplicateName {
+                    kind: ElementKind::ForceElement,
+                    name: f.name().to_string(),
+                });
             }
-            f.bind(&model).map_err(|e| ModelError::UnknownReference { owner: f.name().to_string(), missing: e })?;
+            f.bind(&model).map_err(|e| ModelError::UnknownReference {
+                owner: f.name().to_string(),
+                missing: e,
+            })?;
             model.forces.push(f);
         }
         Ok(model)

@@ -36,7 +36,10 @@ pub struct UnknownReference {
 
 /// Resolves a body name.
 pub fn resolve_body(model: &Model, name: &str) -> Result<BodyId, UnknownReference> {
-    model.body_id(name).ok_or_else(|| UnknownReference { kind: crate::ElementKind::Body, name: name.to_string() })
+    model.body_id(name).ok_or_else(|| UnknownReference {
+        kind: crate::ElementKind::Body,
+        name: name.to_string(),
+    })
 }
 
 /// Clones a boxed constraint (implemented for every `Constraint + Clone`).
@@ -71,7 +74,14 @@ pub trait Constraint: ConstraintClone + Debug + Send + Sync {
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference>;
     /// Writes the rows of $A$ (`a`: $m_c \times n_u$, zero on entry) and $b$ from the
     /// current positions.
-    fn rows(&self, model: &Model, ws: &Workspace, t: f64, a: DMatrixViewMut<'_, f64>, b: &mut [f64]);
+    fn rows(
+        &self,
+        model: &Model,
+        ws: &Workspace,
+        t: f64,
+        a: DMatrixViewMut<'_, f64>,
+        b: &mut [f64],
+    );
     /// Writes $\gamma = \dot b - \dot A u$ from the current kinematics (positions and
     /// velocities `u`).
     fn gamma(&self, model: &Model, ws: &Workspace, t: f64, u: &[f64], gamma: &mut [f64]);
@@ -129,11 +139,28 @@ pub struct PointVelocity {
 
 impl PointVelocity {
     /// The point `point` (body axes) of `body` has no velocity along `direction`.
-    pub fn new(name: impl Into<String>, body: impl Into<String>, point: Vec3, direction: Direction) -> Self {
-        Self { name: name.into(), body_name: body.into(), body: None, point, direction, value: None }
+    pub fn new(
+        name: impl Into<String>,
+        body: impl Into<String>,
+        point: Vec3,
+        direction: Direction,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            body_name: body.into(),
+            body: None,
+            point,
+            direction,
+            value: None,
+        }
     }
     /// A knife edge: no velocity of `point` along the body-fixed `lateral` axis.
-    pub fn knife_edge(name: impl Into<String>, body: impl Into<String>, point: Vec3, lateral: Vec3) -> Self {
+    pub fn knife_edge(
+        name: impl Into<String>,
+        body: impl Into<String>,
+        point: Vec3,
+        lateral: Vec3,
+    ) -> Self {
         Self::new(name, body, point, Direction::Body(lateral))
     }
     /// Prescribes the velocity $b(t)$ instead of zero.
@@ -164,7 +191,14 @@ impl Constraint for PointVelocity {
         self.body = Some(resolve_body(model, &self.body_name)?);
         Ok(())
     }
-    fn rows(&self, model: &Model, ws: &Workspace, t: f64, mut a: DMatrixViewMut<'_, f64>, b: &mut [f64]) {
+    fn rows(
+        &self,
+        model: &Model,
+        ws: &Workspace,
+        t: f64,
+        mut a: DMatrixViewMut<'_, f64>,
+        b: &mut [f64],
+    ) {
         let (body, p, n) = self.geometry(ws);
         let r = p - ws.origin();
         for_each_ancestor_column(model, body, |k| {
@@ -200,7 +234,10 @@ pub struct Plane {
 impl Plane {
     /// The horizontal plane $z = h$.
     pub fn horizontal(h: f64) -> Self {
-        Self { point: Vec3::new(0.0, 0.0, h), normal: Vec3::z() }
+        Self {
+            point: Vec3::new(0.0, 0.0, h),
+            normal: Vec3::z(),
+        }
     }
 }
 
@@ -230,7 +267,14 @@ pub struct RollingContact {
 impl RollingContact {
     /// Rolling without slip, longitudinal and lateral, of the wheel `body` (spin `axis` and
     /// `centre` in body axes, `radius`) on `plane`.
-    pub fn new(name: impl Into<String>, body: impl Into<String>, centre: Vec3, axis: Vec3, radius: f64, plane: Plane) -> Self {
+    pub fn new(
+        name: impl Into<String>,
+        body: impl Into<String>,
+        centre: Vec3,
+        axis: Vec3,
+        radius: f64,
+        plane: Plane,
+    ) -> Self {
         Self {
             name: name.into(),
             body_name: body.into(),
@@ -238,7 +282,10 @@ impl RollingContact {
             axis: axis.normalize(),
             centre,
             radius,
-            plane: Plane { point: plane.point, normal: plane.normal.normalize() },
+            plane: Plane {
+                point: plane.point,
+                normal: plane.normal.normalize(),
+            },
             slip: None,
             lateral: true,
         }
@@ -278,7 +325,14 @@ impl Constraint for RollingContact {
         self.body = Some(resolve_body(model, &self.body_name)?);
         Ok(())
     }
-    fn rows(&self, model: &Model, ws: &Workspace, t: f64, mut a: DMatrixViewMut<'_, f64>, b: &mut [f64]) {
+    fn rows(
+        &self,
+        model: &Model,
+        ws: &Workspace,
+        t: f64,
+        mut a: DMatrixViewMut<'_, f64>,
+        b: &mut [f64],
+    ) {
         let (body, c, _, rd, e1, e2) = self.geometry(ws);
         let keep = 1.0 - self.slip.as_ref().map_or(0.0, |s| s.eval(t)[0]);
         let r = c - ws.origin();
@@ -327,7 +381,10 @@ impl Constraint for RollingContact {
         let e2dot = n.cross(&e1dot);
         // Row 1: e1·v_C + k e1·(ω × r d) = 0.
         let spin_acc0 = eps0.cross(&rd) + w.cross(&rddot);
-        gamma[0] = -(e1dot.dot(&vc) + e1.dot(&a0c) + keep_dot * e1.dot(&spin) + keep * (e1dot.dot(&spin) + e1.dot(&spin_acc0)));
+        gamma[0] = -(e1dot.dot(&vc)
+            + e1.dot(&a0c)
+            + keep_dot * e1.dot(&spin)
+            + keep * (e1dot.dot(&spin) + e1.dot(&spin_acc0)));
         if self.lateral {
             gamma[1] = -(e2dot.dot(&(vc + spin)) + e2.dot(&(a0c + spin_acc0)));
         }
@@ -347,7 +404,12 @@ pub struct DrivenJoint {
 impl DrivenJoint {
     /// Drives the joint named `joint` along `motion`.
     pub fn new(name: impl Into<String>, joint: impl Into<String>, motion: TimeFunction) -> Self {
-        Self { name: name.into(), joint: joint.into(), column: None, motion }
+        Self {
+            name: name.into(),
+            joint: joint.into(),
+            column: None,
+            motion,
+        }
     }
     /// The prescribed motion.
     pub fn motion(&self) -> &TimeFunction {
@@ -367,7 +429,10 @@ impl Constraint for DrivenJoint {
         1
     }
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
-        let missing = || UnknownReference { kind: crate::ElementKind::Joint, name: self.joint.clone() };
+        let missing = || UnknownReference {
+            kind: crate::ElementKind::Joint,
+            name: self.joint.clone(),
+        };
         let j = model.joint(&self.joint).ok_or_else(missing)?;
         if j.nu() != 1 {
             return Err(missing());
@@ -375,7 +440,14 @@ impl Constraint for DrivenJoint {
         self.column = Some(j.u_index);
         Ok(())
     }
-    fn rows(&self, _model: &Model, _ws: &Workspace, t: f64, mut a: DMatrixViewMut<'_, f64>, b: &mut [f64]) {
+    fn rows(
+        &self,
+        _model: &Model,
+        _ws: &Workspace,
+        t: f64,
+        mut a: DMatrixViewMut<'_, f64>,
+        b: &mut [f64],
+    ) {
         a[(0, self.column.expect("bound"))] = 1.0;
         b[0] = self.motion.eval(t)[1];
     }
@@ -385,6 +457,12 @@ impl Constraint for DrivenJoint {
 }
 
 /// Jacobian of a body point as a helper for constraint implementations (3 × nu, world).
-pub fn point_jacobian_of(model: &Model, ws: &Workspace, body: BodyId, point_world: &Vec3, out: &mut Matrix3xX<f64>) {
+pub fn point_jacobian_of(
+    model: &Model,
+    ws: &Workspace,
+    body: BodyId,
+    point_world: &Vec3,
+    out: &mut Matrix3xX<f64>,
+) {
     crate::structural::point_jacobian(model, ws, body, point_world, out);
 }

@@ -52,7 +52,15 @@ pub trait ForceElement: ForceElementClone + Debug + Send + Sync {
     /// Resolves body and joint names once the tree is built.
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference>;
     /// Adds the element's loads at time `t`, coordinates `q` and joint velocities `u`.
-    fn apply(&self, model: &Model, ws: &mut Workspace, t: f64, q: &[f64], u: &[f64], tau: &mut [f64]) -> Result<(), ForceFault>;
+    fn apply(
+        &self,
+        model: &Model,
+        ws: &mut Workspace,
+        t: f64,
+        q: &[f64],
+        u: &[f64],
+        tau: &mut [f64],
+    ) -> Result<(), ForceFault>;
 }
 
 /// A linear spring-damper on a one-degree-of-freedom joint:
@@ -69,8 +77,21 @@ pub struct JointSpringDamper {
 
 impl JointSpringDamper {
     /// Spring of `stiffness` (N m/rad or N/m) and `damping` on `joint`, at rest at `rest`.
-    pub fn new(name: impl Into<String>, joint: impl Into<String>, stiffness: f64, damping: f64, rest: f64) -> Self {
-        Self { name: name.into(), joint: joint.into(), index: None, stiffness, damping, rest }
+    pub fn new(
+        name: impl Into<String>,
+        joint: impl Into<String>,
+        stiffness: f64,
+        damping: f64,
+        rest: f64,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            joint: joint.into(),
+            index: None,
+            stiffness,
+            damping,
+            rest,
+        }
     }
 }
 
@@ -79,7 +100,10 @@ impl ForceElement for JointSpringDamper {
         &self.name
     }
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
-        let missing = || UnknownReference { kind: crate::ElementKind::Joint, name: self.joint.clone() };
+        let missing = || UnknownReference {
+            kind: crate::ElementKind::Joint,
+            name: self.joint.clone(),
+        };
         let j = model.joint(&self.joint).ok_or_else(missing)?;
         if j.nu() != 1 {
             return Err(missing());
@@ -87,7 +111,15 @@ impl ForceElement for JointSpringDamper {
         self.index = Some((j.q_index, j.u_index));
         Ok(())
     }
-    fn apply(&self, _m: &Model, _ws: &mut Workspace, _t: f64, q: &[f64], u: &[f64], tau: &mut [f64]) -> Result<(), ForceFault> {
+    fn apply(
+        &self,
+        _m: &Model,
+        _ws: &mut Workspace,
+        _t: f64,
+        q: &[f64],
+        u: &[f64],
+        tau: &mut [f64],
+    ) -> Result<(), ForceFault> {
         let (iq, iu) = self.index.expect("bound");
         tau[iu] += -self.stiffness * (q[iq] - self.rest) - self.damping * u[iu];
         Ok(())

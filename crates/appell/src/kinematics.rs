@@ -104,7 +104,11 @@ pub fn frame_pose(model: &Model, ws: &Workspace, frame: crate::FrameId) -> Trans
 /// the last [`update_positions`] (which it does not repeat): the second half of
 /// [`update_kinematics`], used when the velocities are known only after the positions (the
 /// pseudo-velocity map $u = G(q) v + g$). Allocation-free.
-pub fn update_velocities(model: &Model, ws: &mut Workspace, u: &[f64]) -> Result<(), DynamicsError> {
+pub fn update_velocities(
+    model: &Model,
+    ws: &mut Workspace,
+    u: &[f64],
+) -> Result<(), DynamicsError> {
     check_input("u", u, model.nu())?;
     for (i, b) in model.bodies.iter().enumerate() {
         let j = &b.joint;
@@ -126,7 +130,10 @@ pub fn update_velocities(model: &Model, ws: &mut Workspace, u: &[f64]) -> Result
         let mut c = v.cross_motion(&vj);
         if let crate::JointKind::Free = j.kind {
             let pose = ws.pose[i];
-            let r_joint = parent_pose.compose(&j.placement).rotation.tr_mul(&pose.rotation);
+            let r_joint = parent_pose
+                .compose(&j.placement)
+                .rotation
+                .tr_mul(&pose.rotation);
             let cj = j.kind.bias(&r_joint, &u[j.u_index..j.u_index + j.nu()]);
             c += Transform::new(pose.rotation, pose.translation - ws.origin).act_motion(&cj);
         }

@@ -12,6 +12,7 @@ pub mod joint;
 pub mod kinematics;
 pub mod model;
 pub mod reduced;
+pub mod simulation;
 pub mod spatial;
 pub mod state;
 pub mod structural;
@@ -20,12 +21,14 @@ pub mod urdf;
 pub mod workspace;
 
 pub use builder::{ModelBuilder, WORLD};
+pub use constraint::{
+    Constraint, Direction, DrivenJoint, Plane, PointVelocity, RollingContact, TimeFunction,
+};
 pub use error::{DynamicsError, ElementKind, InertiaViolation, ModelError, PlacementViolation};
+pub use force::{ForceElement, ForceFault, JointSpringDamper};
 pub use inertia::Inertia;
 pub use joint::JointKind;
 pub use model::{Body, BodyId, Frame, FrameId, Joint, Model};
 pub use spatial::{Force, Mat3, Motion, SpatialInertia, Transform, Vec3};
 pub use state::State;
 pub use workspace::Workspace;
-pub use constraint::{Constraint, Direction, DrivenJoint, Plane, PointVelocity, RollingContact, TimeFunction};
-pub use force::{ForceElement, ForceFault, JointSpringDamper};

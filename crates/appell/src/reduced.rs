@@ -110,7 +110,13 @@ fn fill_constraints(model: &Model, ws: &mut Workspace, t: f64) {
     let mut row = 0;
     for c in model.constraints() {
         let d = c.dim();
-        c.rows(model, ws, t, red.a.rows_mut(row, d), &mut red.b.as_mut_slice()[row..row + d]);
+        c.rows(
+            model,
+            ws,
+            t,
+            red.a.rows_mut(row, d),
+            &mut red.b.as_mut_slice()[row..row + d],
+        );
         row += d;
     }
     ws.red = red;
@@ -161,7 +167,11 @@ impl Reduced {
         for (j, c) in self.cols.iter_mut().enumerate() {
             *c = j;
         }
-        let scale = self.a.iter().fold(0.0f64, |s, x| s.max(x.abs())).max(f64::MIN_POSITIVE);
+        let scale = self
+            .a
+            .iter()
+            .fold(0.0f64, |s, x| s.max(x.abs()))
+            .max(f64::MIN_POSITIVE);
         let mut min_pivot = f64::INFINITY;
         for k in 0..m {
             let (mut pr, mut pc, mut best) = (k, k, -1.0);
@@ -176,8 +186,13 @@ impl Reduced {
             if best <= RANK_TOL * scale {
                 let bscale = self.b.iter().fold(0.0f64, |s, x| s.max(x.abs())).max(1.0);
                 let conflicting = (k..m).any(|r| self.work_b[self.rows[r]].abs() > 1e-9 * bscale);
-                let mut names: Vec<String> =
-                    (k..m).map(|r| model.constraints()[self.row_owner[self.rows[r]]].name().to_string()).collect();
+                let mut names: Vec<String> = (k..m)
+                    .map(|r| {
+                        model.constraints()[self.row_owner[self.rows[r]]]
+                            .name()
+                            .to_string()
+                    })
+                    .collect();
                 names.dedup();
                 return Err(if conflicting {
                     DynamicsError::ConflictingConstraints { constraints: names }
@@ -224,7 +239,11 @@ impl Reduced {
                 self.lu[(r, c)] = self.a[(row, col)];
             }
         }
-        let scale = self.a.iter().fold(0.0f64, |s, x| s.max(x.abs())).max(f64::MIN_POSITIVE);
+        let scale = self
+            .a
+            .iter()
+            .fold(0.0f64, |s, x| s.max(x.abs()))
+            .max(f64::MIN_POSITIVE);
         let mut min_pivot = f64::INFINITY;
         for k in 0..m {
             let mut p = k;
@@ -320,7 +339,12 @@ impl Reduced {
 
 /// Chooses the independent velocities by complete pivoting on $A(q, t)$ (largest pivots
 /// become dependent). Errors name redundant or conflicting constraints.
-pub fn choose_partition(model: &Model, ws: &mut Workspace, t: f64, q: &[f64]) -> Result<(), DynamicsError> {
+pub fn choose_partition(
+    model: &Model,
+    ws: &mut Workspace,
+    t: f64,
+    q: &[f64],
+) -> Result<(), DynamicsError> {
     update_positions(model, ws, q)?;
     fill_constraints(model, ws, t);
     let red = &mut ws.red;
@@ -333,15 +357,31 @@ pub fn choose_partition(model: &Model, ws: &mut Workspace, t: f64, q: &[f64]) ->
 
 /// Names the independent velocities (by [`Model::u_names`]); the others become dependent.
 /// Errors when the names are unknown, their number is not $n_v$, or $A_d$ is singular at `q`.
-pub fn set_partition(model: &Model, ws: &mut Workspace, t: f64, q: &[f64], independent: &[&str]) -> Result<(), DynamicsError> {
+pub fn set_partition(
+    model: &Model,
+    ws: &mut Workspace,
+    t: f64,
+    q: &[f64],
+    independent: &[&str],
+) -> Result<(), DynamicsError> {
     let mut idx = Vec::with_capacity(independent.len());
     for name in independent {
-        idx.push(model.u_index(name).ok_or_else(|| DynamicsError::UnknownVelocity { name: name.to_string() })?);
+        idx.push(
+            model
+                .u_index(name)
+                .ok_or_else(|| DynamicsError::UnknownVelocity {
+                    name: name.to_string(),
+                })?,
+        );
     }
     idx.sort_unstable();
     idx.dedup();
     if idx.len() != model.nv() {
-        return Err(DynamicsError::Dimension { what: "independent velocities", expected: model.nv(), got: idx.len() });
+        return Err(DynamicsError::Dimension {
+            what: "independent velocities",
+            expected: model.nv(),
+            got: idx.len(),
+        });
     }
     update_positions(model, ws, q)?;
     fill_constraints(model, ws, t);
@@ -358,7 +398,13 @@ pub fn set_partition(model: &Model, ws: &mut Workspace, t: f64, q: &[f64], indep
 /// The joint velocities $u = G(q,t) v + g(q,t)$ of pseudo-velocities `v` (readable as
 /// [`Workspace::u_full`]); leaves $A$, $b$, $G$, $g$ and the positions current. Chooses a
 /// partition first if none was chosen.
-pub fn velocities_from_pseudo(model: &Model, ws: &mut Workspace, t: f64, q: &[f64], v: &[f64]) -> Result<(), DynamicsError> {
+pub fn velocities_from_pseudo(
+    model: &Model,
+    ws: &mut Workspace,
+    t: f64,
+    q: &[f64],
+    v: &[f64],
+) -> Result<(), DynamicsError> {
     check_input("v", v, model.nv())?;
     if ws.red.chosen {
         update_positions(model, ws, q)?;
@@ -418,7 +464,14 @@ pub fn reduced_dynamics<'w>(
     Ok(&ws.red.vdot)
 }
 
-fn reduced_with_u(model: &Model, ws: &mut Workspace, t: f64, q: &[f64], u: &[f64], tau: Option<&[f64]>) -> Result<(), DynamicsError> {
+fn reduced_with_u(
+    model: &Model,
+    ws: &mut Workspace,
+    t: f64,
+    q: &[f64],
+    u: &[f64],
+    tau: Option<&[f64]>,
+) -> Result<(), DynamicsError> {
     update_velocities(model, ws, u)?;
     let m = ws.red.m;
     if m > 0 {
@@ -450,15 +503,29 @@ fn reduced_with_u(model: &Model, ws: &mut Workspace, t: f64, q: &[f64], u: &[f64
     for f in model.force_elements() {
         if let Err(fault) = f.apply(model, ws, t, q, u, tau_all.as_mut_slice()) {
             ws.red.tau = tau_all;
-            return Err(DynamicsError::ForceElement { element: f.name().to_string(), fault });
+            return Err(DynamicsError::ForceElement {
+                element: f.name().to_string(),
+                fault,
+            });
         }
     }
     let bad = tau_all.iter().copied().find(|x| !x.is_finite());
-    let bad_ext = ws.ext.iter().flat_map(|f| f.angular.iter().chain(f.linear.iter())).copied().find(|x| !x.is_finite());
+    let bad_ext = ws
+        .ext
+        .iter()
+        .flat_map(|f| f.angular.iter().chain(f.linear.iter()))
+        .copied()
+        .find(|x| !x.is_finite());
     if let Some(value) = bad.or(bad_ext) {
         ws.red.tau = tau_all;
-        let element = model.force_elements().first().map_or_else(String::new, |f| f.name().to_string());
-        return Err(DynamicsError::ForceElement { element, fault: crate::force::ForceFault::NonFinite { value } });
+        let element = model
+            .force_elements()
+            .first()
+            .map_or_else(String::new, |f| f.name().to_string());
+        return Err(DynamicsError::ForceElement {
+            element,
+            fault: crate::force::ForceFault::NonFinite { value },
+        });
     }
     crba(model, ws);
     bias_current(model, ws);
@@ -560,7 +627,13 @@ pub fn partition_needs_switch(model: &Model, ws: &mut Workspace) -> Result<bool,
 
 /// Re-chooses the partition at $(t, q)$ and maps the pseudo-velocities: `v` (old partition)
 /// is replaced by the independent components of $u = G_{old} v + g_{old}$ under the new one.
-pub fn switch_partition(model: &Model, ws: &mut Workspace, t: f64, q: &[f64], v: &mut [f64]) -> Result<(), DynamicsError> {
+pub fn switch_partition(
+    model: &Model,
+    ws: &mut Workspace,
+    t: f64,
+    q: &[f64],
+    v: &mut [f64],
+) -> Result<(), DynamicsError> {
     velocities_from_pseudo(model, ws, t, q, v)?;
     let u = ws.red.u.clone();
     choose_partition(model, ws, t, q)?;
