@@ -2,13 +2,17 @@
 #![deny(missing_docs)]
 
 pub mod builder;
+pub mod constraint;
 pub mod dynamics;
 pub mod error;
+pub mod force;
 pub mod inertia;
 pub mod integrate;
 pub mod joint;
 pub mod kinematics;
 pub mod model;
+pub mod reduced;
+pub mod simulation;
 pub mod spatial;
 pub mod state;
 pub mod structural;
@@ -17,7 +21,11 @@ pub mod urdf;
 pub mod workspace;
 
 pub use builder::{ModelBuilder, WORLD};
+pub use constraint::{
+    Constraint, Direction, DrivenJoint, Plane, PointVelocity, RollingContact, TimeFunction,
+};
 pub use error::{DynamicsError, ElementKind, InertiaViolation, ModelError, PlacementViolation};
+pub use force::{ForceElement, ForceFault, JointSpringDamper};
 pub use inertia::Inertia;
 pub use joint::JointKind;
 pub use model::{Body, BodyId, Frame, FrameId, Joint, Model};
