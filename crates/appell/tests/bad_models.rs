@@ -1,0 +1,790 @@
+//! Bad input gives a typed error — the exact enum variant with its payload — and never a
+//! panic or a NaN: malformed or unsupported URDF, invalid inertias, broken topology, bad
+//! axes and placements, and wrong or non-finite inputs to the dynamics functions.
+
+use appell::dynamics::{
+    bias, forward_dynamics, forward_dynamics_crba, gravity, inverse_dynamics, mass_matrix,
+};
+use appell::urdf::{RootJoint, UrdfError, parse_urdf};
+use appell::{
+    DynamicsError, ElementKind, Inertia, InertiaViolation, JointKind, Mat3, Model, ModelBuilder,
+    ModelError, PlacementViolation, Transform, Vec3, WORLD, Workspace,
+};
+
+// ---------------------------------------------------------------- URDF helpers
+
+const GOOD_INERTIAL: &str = r#"<inertial><origin xyz="0.1 0 0" rpy="0 0 0"/><mass value="1"/>
+  <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.25"/></inertial>"#;
+
+fn link(name: &str) -> String {
+    format!(r#"<link name="{name}">{GOOD_INERTIAL}</link>"#)
+}
+
+fn link_with_inertial(name: &str, mass: &str, ixx: &str, iyy: &str, izz: &str) -> String {
+    format!(
+        r#"<link name="{name}"><inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="{mass}"/>
+  <inertia ixx="{ixx}" ixy="0" ixz="0" iyy="{iyy}" iyz="0" izz="{izz}"/></inertial></link>"#
+    )
+}
+
+/// A joint element; `extra` goes inside (axis, origin, mimic, ...).
+fn joint(name: &str, kind: &str, parent: &str, child: &str, extra: &str) -> String {
+    format!(
+        r#"<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>
+  {extra}<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#
+    )
+}
+
+fn revolute(name: &str, parent: &str, child: &str) -> String {
+    joint(
+        name,
+        "revolute",
+        parent,
+        child,
+        r#"<origin xyz="0 0 0.5" rpy="0 0 0"/><axis xyz="0 0 1"/>"#,
+    )
+}
+
+fn robot(elements: &[String]) -> String {
+    format!(
+        "<?xml version=\"1.0\"?>\n<robot name=\"bad\">\n{}\n</robot>\n",
+        elements.join("\n")
+    )
+}
+
+fn urdf_err(text: &str) -> UrdfError {
+    match parse_urdf(text, RootJoint::Fixed) {
+        Ok(m) => panic!("expected an error, got a model with {} dof", m.nu()),
+        Err(e) => e,
+    }
+}
+
+fn model_err(text: &str) -> ModelError {
+    match urdf_err(text) {
+        UrdfError::Model(e) => e,
+        other => panic!("expected UrdfError::Model, got {other:?}"),
+    }
+}
+
+/// The base of every bad URDF below: base -> j1 -> l1.
+fn good_parts() -> Vec<String> {
+    vec![link("base"), link("l1"), revolute("j1", "base", "l1")]
+}
+
+#[test]
+fn the_good_urdf_builds() {
+    let m = parse_urdf(&robot(&good_parts()), RootJoint::Fixed).unwrap();
+    assert_eq!(m.nu(), 1);
+    assert_eq!(m.u_names(), ["j1"]);
+}
+
+// ---------------------------------------------------------------- URDF syntax and features
+
+#[test]
+fn malformed_xml() {
+    for text in [
+        "<robot name=\"x\"><link name=\"a\"></link><link name=\"b\"",
+        "<robot name=\"x\"><link name=\"a\"></robot>",
+        "not xml at all",
+        "",
+    ] {
+        match urdf_err(text) {
+            UrdfError::Parse { message } => assert!(!message.is_empty(), "{text:?}"),
+            other => panic!("{text:?}: expected UrdfError::Parse, got {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn non_numeric_attribute_is_a_parse_error() {
+    let mut parts = good_parts();
+    parts[1] = link_with_inertial("l1", "heavy", "1", "1", "1");
+    assert!(matches!(urdf_err(&robot(&parts)), UrdfError::Parse { .. }));
+}
+
+#[test]
+fn mimic_joint_is_unsupported() {
+    let mut parts = good_parts();
+    parts.push(link("l2"));
+    parts.push(joint(
+        "j2",
+        "revolute",
+        "l1",
+        "l2",
+        r#"<axis xyz="1 0 0"/><mimic joint="j1" multiplier="1" offset="0"/>"#,
+    ));
+    match urdf_err(&robot(&parts)) {
+        UrdfError::Unsupported { joint, feature } => {
+            assert_eq!(joint, "j2");
+            assert_eq!(feature, "mimic");
+        }
+        other => panic!("expected Unsupported, got {other:?}"),
+    }
+}
+
+#[test]
+fn planar_joint_is_unsupported() {
+    let mut parts = good_parts();
+    parts.push(link("l2"));
+    parts.push(joint(
+        "slide",
+        "planar",
+        "l1",
+        "l2",
+        r#"<axis xyz="0 0 1"/>"#,
+    ));
+    match urdf_err(&robot(&parts)) {
+        UrdfError::Unsupported { joint, feature } => {
+            assert_eq!(joint, "slide");
+            assert_eq!(feature, "joint type planar");
+        }
+        other => panic!("expected Unsupported, got {other:?}"),
+    }
+}
+
+// ---------------------------------------------------------------- URDF topology
+
+#[test]
+fn two_roots() {
+    let mut parts = good_parts();
+    parts.push(link("stray"));
+    match urdf_err(&robot(&parts)) {
+        UrdfError::MultipleRoots { first, second } => {
+            assert_eq!((first.as_str(), second.as_str()), ("base", "stray"));
+        }
+        other => panic!("expected MultipleRoots, got {other:?}"),
+    }
+}
+
+#[test]
+fn cycle_without_root() {
+    // base -> l1 -> base: every link is a child, so there is no root.
+    let mut parts = good_parts();
+    parts.push(revolute("back", "l1", "base"));
+    assert!(matches!(urdf_err(&robot(&parts)), UrdfError::NoRoot));
+}
+
+#[test]
+fn cycle_beside_the_root() {
+    // base -> l1, and a loop l2 -> l3 -> l2 that never reaches the root.
+    let mut parts = good_parts();
+    parts.extend([
+        link("l2"),
+        link("l3"),
+        revolute("j23", "l2", "l3"),
+        revolute("j32", "l3", "l2"),
+    ]);
+    assert_eq!(
+        model_err(&robot(&parts)),
+        ModelError::Cycle {
+            body: "l2".to_string()
+        }
+    );
+}
+
+#[test]
+fn unknown_parent_link() {
+    let mut parts = good_parts();
+    parts.push(link("l2"));
+    parts.push(revolute("j2", "nowhere", "l2"));
+    assert_eq!(
+        model_err(&robot(&parts)),
+        ModelError::UnknownParent {
+            kind: ElementKind::Joint,
+            name: "j2".to_string(),
+            parent: "nowhere".to_string()
+        }
+    );
+}
+
+#[test]
+fn unknown_child_link() {
+    let mut parts = good_parts();
+    parts.push(revolute("j2", "l1", "ghost"));
+    assert_eq!(
+        model_err(&robot(&parts)),
+        ModelError::UnknownChild {
+            joint: "j2".to_string(),
+            child: "ghost".to_string()
+        }
+    );
+}
+
+#[test]
+fn duplicate_link_name() {
+    let mut parts = good_parts();
+    parts.push(link("l1"));
+    assert_eq!(
+        model_err(&robot(&parts)),
+        ModelError::DuplicateName {
+            kind: ElementKind::Body,
+            name: "l1".to_string()
+        }
+    );
+}
+
+#[test]
+fn duplicate_joint_name() {
+    let mut parts = good_parts();
+    parts.push(link("l2"));
+    parts.push(revolute("j1", "l1", "l2"));
+    assert_eq!(
+        model_err(&robot(&parts)),
+        ModelError::DuplicateName {
+            kind: ElementKind::Joint,
+            name: "j1".to_string()
+        }
+    );
+}
+
+#[test]
+fn link_with_two_parents() {
+    let mut parts = good_parts();
+    parts.push(link("l2"));
+    parts.push(revolute("j2", "l1", "l2"));
+    parts.push(revolute("j3", "base", "l2"));
+    assert_eq!(
+        model_err(&robot(&parts)),
+        ModelError::MultipleParents {
+            body: "l2".to_string(),
+            first: "j2".to_string(),
+            second: "j3".to_string()
+        }
+    );
+}
+
+// ---------------------------------------------------------------- URDF joint parameters
+
+#[test]
+fn zero_axis() {
+    for kind in ["revolute", "continuous", "prismatic"] {
+        let mut parts = good_parts();
+        parts.push(link("l2"));
+        parts.push(joint("j2", kind, "l1", "l2", r#"<axis xyz="0 0 0"/>"#));
+        assert_eq!(
+            model_err(&robot(&parts)),
+            ModelError::InvalidAxis {
+                joint: "j2".to_string()
+            },
+            "{kind}"
+        );
+    }
+}
+
+#[test]
+fn non_finite_axis() {
+    let mut parts = good_parts();
+    parts.push(link("l2"));
+    parts.push(joint(
+        "j2",
+        "revolute",
+        "l1",
+        "l2",
+        r#"<axis xyz="NaN 0 1"/>"#,
+    ));
+    assert_eq!(
+        model_err(&robot(&parts)),
+        ModelError::InvalidAxis {
+            joint: "j2".to_string()
+        }
+    );
+}
+
+#[test]
+fn non_finite_origin() {
+    for origin in [
+        r#"<origin xyz="NaN 0 0" rpy="0 0 0"/>"#,
+        r#"<origin xyz="0 inf 0" rpy="0 0 0"/>"#,
+        r#"<origin xyz="0 0 0" rpy="0 -inf 0"/>"#,
+    ] {
+        let mut parts = good_parts();
+        parts.push(link("l2"));
+        parts.push(joint(
+            "j2",
+            "revolute",
+            "l1",
+            "l2",
+            &format!(r#"{origin}<axis xyz="1 0 0"/>"#),
+        ));
+        assert_eq!(
+            model_err(&robot(&parts)),
+            ModelError::InvalidPlacement {
+                kind: ElementKind::Joint,
+                name: "j2".to_string(),
+                reason: PlacementViolation::NonFinite
+            },
+            "{origin}"
+        );
+    }
+}
+
+// ---------------------------------------------------------------- inertias
+
+fn urdf_inertia_err(mass: &str, ixx: &str, iyy: &str, izz: &str) -> ModelError {
+    let mut parts = good_parts();
+    parts[1] = link_with_inertial("l1", mass, ixx, iyy, izz);
+    model_err(&robot(&parts))
+}
+
+fn invalid_inertia(body: &str, violation: InertiaViolation) -> ModelError {
+    ModelError::InvalidInertia {
+        body: body.to_string(),
+        violation,
+    }
+}
+
+#[test]
+fn urdf_inertia_rules() {
+    use InertiaViolation::*;
+    let cases = [
+        (("-1", "1", "1", "1"), NegativeMass),
+        (("1", "-0.5", "1", "1"), NotPositiveSemidefinite),
+        (("1", "1", "1", "3"), TriangleInequality),
+        (("NaN", "1", "1", "1"), NonFinite),
+        (("1", "NaN", "1", "1"), NonFinite),
+        (("1", "1", "inf", "1"), NonFinite),
+        (("0", "1", "1", "1"), MasslessWithInertia),
+    ];
+    for ((m, a, b, c), violation) in cases {
+        assert_eq!(
+            urdf_inertia_err(m, a, b, c),
+            invalid_inertia("l1", violation),
+            "mass {m}, moments {a} {b} {c}"
+        );
+    }
+}
+
+fn one_body(inertia: Inertia) -> Result<Model, ModelError> {
+    let mut b = ModelBuilder::new();
+    b.body("arm", inertia).joint(
+        "hinge",
+        JointKind::Revolute { axis: Vec3::z() },
+        WORLD,
+        "arm",
+        Transform::identity(),
+    );
+    b.build()
+}
+
+#[test]
+fn builder_inertia_rules() {
+    use InertiaViolation::*;
+    let com = Vec3::new(0.1, 0.0, 0.0);
+    let mut asym = Mat3::identity();
+    asym[(0, 1)] = 0.2;
+    let mut nan_com = com;
+    nan_com.y = f64::NAN;
+    let cases = [
+        (Inertia::diagonal(-2.0, com, 1.0, 1.0, 1.0), NegativeMass),
+        (
+            Inertia::diagonal(2.0, com, 1.0, -1e-3, 1.0),
+            NotPositiveSemidefinite,
+        ),
+        (
+            Inertia::diagonal(2.0, com, 0.1, 0.2, 0.5),
+            TriangleInequality,
+        ),
+        (Inertia::new(2.0, com, asym), NotSymmetric),
+        (Inertia::diagonal(2.0, nan_com, 1.0, 1.0, 1.0), NonFinite),
+        (Inertia::diagonal(2.0, com, 1.0, f64::NAN, 1.0), NonFinite),
+        (Inertia::diagonal(f64::NAN, com, 1.0, 1.0, 1.0), NonFinite),
+        (
+            Inertia::diagonal(0.0, com, 1.0, 1.0, 1.0),
+            MasslessWithInertia,
+        ),
+    ];
+    for (inertia, violation) in cases {
+        assert_eq!(
+            one_body(inertia).unwrap_err(),
+            invalid_inertia("arm", violation),
+            "{inertia:?}"
+        );
+    }
+    // A non-PSD tensor with an off-diagonal structure (eigenvalues 2, 2, -0.5... of a
+    // symmetric matrix with positive diagonal).
+    let j = Mat3::new(1.0, 1.5, 0.0, 1.5, 1.0, 0.0, 0.0, 0.0, 1.0);
+    assert_eq!(
+        one_body(Inertia::new(1.0, com, j)).unwrap_err(),
+        invalid_inertia("arm", NotPositiveSemidefinite)
+    );
+    // Rules that hold with equality are accepted: a thin rod (0, I, I) and a point mass.
+    assert!(one_body(Inertia::diagonal(1.0, com, 0.0, 0.5, 0.5)).is_ok());
+    assert!(one_body(Inertia::point(1.0, com)).is_ok());
+}
+
+// ---------------------------------------------------------------- builder topology and frames
+
+#[test]
+fn builder_topology_errors() {
+    let inertia = Inertia::diagonal(1.0, Vec3::zeros(), 0.1, 0.1, 0.1);
+    let hinge = JointKind::Revolute { axis: Vec3::x() };
+    let x = Transform::identity();
+
+    let mut b = ModelBuilder::new();
+    b.body("a", inertia).body("b", inertia);
+    b.joint("ja", hinge, WORLD, "a", x);
+    assert_eq!(
+        b.build().unwrap_err(),
+        ModelError::Unattached {
+            body: "b".to_string()
+        }
+    );
+
+    let mut b = ModelBuilder::new();
+    b.body("a", inertia).body("b", inertia);
+    b.joint("ja", hinge, WORLD, "a", x);
+    b.joint("jab", hinge, "a", "b", x);
+    b.joint("jba", hinge, "b", "a", x);
+    assert_eq!(
+        b.build().unwrap_err(),
+        ModelError::MultipleParents {
+            body: "a".to_string(),
+            first: "ja".to_string(),
+            second: "jba".to_string()
+        }
+    );
+
+    let mut b = ModelBuilder::new();
+    b.body("a", inertia).body("b", inertia).body("c", inertia);
+    b.joint("ja", hinge, WORLD, "a", x);
+    b.joint("jbc", hinge, "b", "c", x);
+    b.joint("jcb", hinge, "c", "b", x);
+    assert_eq!(
+        b.build().unwrap_err(),
+        ModelError::Cycle {
+            body: "b".to_string()
+        }
+    );
+
+    let mut b = ModelBuilder::new();
+    b.body(WORLD, inertia);
+    assert_eq!(
+        b.build().unwrap_err(),
+        ModelError::DuplicateName {
+            kind: ElementKind::Body,
+            name: WORLD.to_string()
+        }
+    );
+
+    let mut b = ModelBuilder::new();
+    b.body("", inertia);
+    assert_eq!(
+        b.build().unwrap_err(),
+        ModelError::EmptyName {
+            kind: ElementKind::Body
+        }
+    );
+
+    let mut b = ModelBuilder::new();
+    b.body("a", inertia).joint("ja", hinge, WORLD, "a", x);
+    b.frame("a", "a", x);
+    assert_eq!(
+        b.build().unwrap_err(),
+        ModelError::DuplicateName {
+            kind: ElementKind::Frame,
+            name: "a".to_string()
+        }
+    );
+
+    let mut b = ModelBuilder::new();
+    b.body("a", inertia).joint("ja", hinge, WORLD, "a", x);
+    b.frame("tip", "nothing", x);
+    assert_eq!(
+        b.build().unwrap_err(),
+        ModelError::UnknownParent {
+            kind: ElementKind::Frame,
+            name: "tip".to_string(),
+            parent: "nothing".to_string()
+        }
+    );
+
+    let mut b = ModelBuilder::new();
+    b.body("a", inertia).joint("ja", hinge, WORLD, "a", x);
+    b.gravity(Vec3::new(0.0, f64::INFINITY, 0.0));
+    assert_eq!(b.build().unwrap_err(), ModelError::InvalidGravity);
+
+    let mut b = ModelBuilder::new();
+    let mut skewed = Transform::identity();
+    skewed.rotation[(0, 1)] = 0.1;
+    b.body("a", inertia).joint("ja", hinge, WORLD, "a", skewed);
+    assert_eq!(
+        b.build().unwrap_err(),
+        ModelError::InvalidPlacement {
+            kind: ElementKind::Joint,
+            name: "ja".to_string(),
+            reason: PlacementViolation::NotARotation
+        }
+    );
+
+    let mut b = ModelBuilder::new();
+    let mut mirror = Transform::identity();
+    mirror.rotation[(2, 2)] = -1.0;
+    b.body("a", inertia).joint("ja", hinge, WORLD, "a", x);
+    b.frame("mirror", "a", mirror);
+    assert_eq!(
+        b.build().unwrap_err(),
+        ModelError::InvalidPlacement {
+            kind: ElementKind::Frame,
+            name: "mirror".to_string(),
+            reason: PlacementViolation::NotARotation
+        }
+    );
+
+    let mut b = ModelBuilder::new();
+    b.body("a", inertia).joint(
+        "ja",
+        JointKind::Prismatic {
+            axis: Vec3::new(0.0, f64::NAN, 0.0),
+        },
+        WORLD,
+        "a",
+        x,
+    );
+    assert_eq!(
+        b.build().unwrap_err(),
+        ModelError::InvalidAxis {
+            joint: "ja".to_string()
+        }
+    );
+}
+
+// ---------------------------------------------------------------- dynamics inputs
+
+/// A floating base (free joint) carrying a revolute arm and a ball-jointed pendulum.
+fn floating_model() -> Model {
+    let i = Inertia::diagonal(2.0, Vec3::new(0.1, 0.0, -0.2), 0.1, 0.2, 0.25);
+    let mut b = ModelBuilder::new();
+    b.body("base", i).body("arm", i).body("bob", i);
+    b.joint(
+        "float",
+        JointKind::Free,
+        WORLD,
+        "base",
+        Transform::identity(),
+    );
+    b.joint(
+        "shoulder",
+        JointKind::Revolute {
+            axis: Vec3::new(0.0, 1.0, 1.0),
+        },
+        "base",
+        "arm",
+        Transform::from_translation(Vec3::new(0.3, 0.0, 0.0)),
+    );
+    b.joint(
+        "ball",
+        JointKind::Spherical,
+        "base",
+        "bob",
+        Transform::from_translation(Vec3::new(0.0, 0.0, -0.4)),
+    );
+    b.build().unwrap()
+}
+
+fn dim(what: &'static str, expected: usize, got: usize) -> DynamicsError {
+    DynamicsError::Dimension {
+        what,
+        expected,
+        got,
+    }
+}
+
+#[test]
+fn wrong_lengths() {
+    let m = floating_model();
+    let mut ws = Workspace::new(&m);
+    let (nq, nu) = (m.nq(), m.nu());
+    assert_eq!((nq, nu), (10, 10));
+    let q = vec![0.1; nq];
+    let u = vec![0.2; nu];
+    let short = vec![0.0; nu - 1];
+    let long = vec![0.0; nu + 3];
+
+    assert_eq!(e(mass_matrix(&m, &mut ws, &short)), dim("q", nq, nq - 1));
+    assert_eq!(e(gravity(&m, &mut ws, &long)), dim("q", nq, nq + 3));
+    assert_eq!(e(bias(&m, &mut ws, &q, &short)), dim("u", nu, nu - 1));
+    assert_eq!(e(bias(&m, &mut ws, &[], &u)), dim("q", nq, 0));
+    assert_eq!(
+        e(forward_dynamics(&m, &mut ws, &q, &u, &long)),
+        dim("tau", nu, nu + 3)
+    );
+    assert_eq!(
+        e(forward_dynamics(&m, &mut ws, &q, &long, &u)),
+        dim("u", nu, nu + 3)
+    );
+    assert_eq!(
+        e(forward_dynamics_crba(&m, &mut ws, &short, &u, &u)),
+        dim("q", nq, nq - 1)
+    );
+    assert_eq!(
+        e(forward_dynamics_crba(&m, &mut ws, &q, &u, &short)),
+        dim("tau", nu, nu - 1)
+    );
+    assert_eq!(
+        e(inverse_dynamics(&m, &mut ws, &q, &u, &short)),
+        dim("udot", nu, nu - 1)
+    );
+    assert_eq!(
+        e(inverse_dynamics(&m, &mut ws, &q, &long, &u)),
+        dim("u", nu, nu + 3)
+    );
+    let mut qd = vec![0.0; nq];
+    assert_eq!(
+        m.q_dot(&q, &short, &mut qd).unwrap_err(),
+        dim("u", nu, nu - 1)
+    );
+    assert_eq!(
+        m.q_dot(&long, &u, &mut qd).unwrap_err(),
+        dim("q", nq, nu + 3)
+    );
+    let mut qd_short = vec![0.0; nq - 1];
+    assert_eq!(
+        m.q_dot(&q, &u, &mut qd_short).unwrap_err(),
+        dim("qdot", nq, nq - 1)
+    );
+}
+
+/// The error of a dynamics call that must fail.
+fn e<T: std::fmt::Debug>(r: Result<T, DynamicsError>) -> DynamicsError {
+    r.expect_err("the call must fail")
+}
+
+/// Asserts a `NonFinite` error for `what[index]` holding `bad`.
+fn assert_non_finite(err: DynamicsError, what: &str, index: usize, bad: f64) {
+    match err {
+        DynamicsError::NonFinite {
+            what: w,
+            index: i,
+            value,
+        } => {
+            assert_eq!((w, i), (what, index));
+            if bad.is_nan() {
+                assert!(value.is_nan(), "value {value}");
+            } else {
+                assert_eq!(value, bad);
+            }
+        }
+        other => panic!("expected NonFinite for {what}[{index}], got {other:?}"),
+    }
+}
+
+#[test]
+fn non_finite_inputs() {
+    let m = floating_model();
+    let mut ws = Workspace::new(&m);
+    let good = vec![0.1; m.nu()];
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let mut x = good.clone();
+        x[7] = bad;
+        assert_non_finite(e(mass_matrix(&m, &mut ws, &x)), "q", 7, bad);
+        assert_non_finite(e(gravity(&m, &mut ws, &x)), "q", 7, bad);
+        assert_non_finite(e(bias(&m, &mut ws, &x, &good)), "q", 7, bad);
+        assert_non_finite(e(bias(&m, &mut ws, &good, &x)), "u", 7, bad);
+        assert_non_finite(
+            e(forward_dynamics(&m, &mut ws, &good, &good, &x)),
+            "tau",
+            7,
+            bad,
+        );
+        assert_non_finite(
+            e(forward_dynamics(&m, &mut ws, &good, &x, &good)),
+            "u",
+            7,
+            bad,
+        );
+        assert_non_finite(
+            e(forward_dynamics_crba(&m, &mut ws, &x, &good, &good)),
+            "q",
+            7,
+            bad,
+        );
+        assert_non_finite(
+            e(forward_dynamics_crba(&m, &mut ws, &good, &good, &x)),
+            "tau",
+            7,
+            bad,
+        );
+        assert_non_finite(
+            e(inverse_dynamics(&m, &mut ws, &good, &good, &x)),
+            "udot",
+            7,
+            bad,
+        );
+        let mut qd = vec![0.0; m.nq()];
+        assert_non_finite(m.q_dot(&x, &good, &mut qd).unwrap_err(), "q", 7, bad);
+        assert_non_finite(m.q_dot(&good, &x, &mut qd).unwrap_err(), "u", 7, bad);
+    }
+    // The workspace is still usable after the errors.
+    let udot = forward_dynamics(&m, &mut ws, &good, &good, &good).unwrap();
+    assert!(udot.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn cardan_singularity_of_a_free_joint() {
+    let m = floating_model();
+    let u = vec![0.3; m.nu()];
+    let mut qd = vec![0.0; m.nq()];
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    // q = [X, Y, Z, α, β, γ] of the free joint, then the shoulder, then the ball.
+    for pitch in [half_pi, -half_pi, half_pi - 1e-10, 3.0 * half_pi] {
+        let mut q = vec![0.1; m.nq()];
+        q[4] = pitch;
+        match m.q_dot(&q, &u, &mut qd).unwrap_err() {
+            DynamicsError::CardanSingularity { joint, pitch: p } => {
+                assert_eq!(joint, "float");
+                assert_eq!(p, pitch);
+            }
+            other => panic!("expected CardanSingularity, got {other:?}"),
+        }
+    }
+    // The ball joint's pitch is q[8].
+    let mut q = vec![0.1; m.nq()];
+    q[8] = -half_pi;
+    assert_eq!(
+        m.q_dot(&q, &u, &mut qd).unwrap_err(),
+        DynamicsError::CardanSingularity {
+            joint: "ball".to_string(),
+            pitch: -half_pi
+        }
+    );
+    // Close to, but not at, the singularity the rates are large but finite.
+    let mut q = vec![0.1; m.nq()];
+    q[4] = half_pi - 1e-6;
+    m.q_dot(&q, &u, &mut qd).unwrap();
+    assert!(qd.iter().all(|v| v.is_finite()));
+    assert!(qd[5].abs() > 1e4, "yaw rate {}", qd[5]);
+}
+
+#[test]
+fn massless_leaf_is_singular() {
+    let mut b = ModelBuilder::new();
+    b.body("a", Inertia::diagonal(1.0, Vec3::x(), 0.1, 0.1, 0.1))
+        .body("ghost", Inertia::zero());
+    b.joint(
+        "ja",
+        JointKind::Revolute { axis: Vec3::z() },
+        WORLD,
+        "a",
+        Transform::identity(),
+    );
+    b.joint(
+        "jg",
+        JointKind::Revolute { axis: Vec3::x() },
+        "a",
+        "ghost",
+        Transform::from_translation(Vec3::x()),
+    );
+    let m = b.build().unwrap();
+    let mut ws = Workspace::new(&m);
+    let z = [0.0, 0.0];
+    assert_eq!(
+        forward_dynamics(&m, &mut ws, &z, &z, &z).unwrap_err(),
+        DynamicsError::SingularInertia {
+            joint: "jg".to_string()
+        }
+    );
+    assert_eq!(
+        forward_dynamics_crba(&m, &mut ws, &z, &z, &z).unwrap_err(),
+        DynamicsError::MassMatrixNotPositiveDefinite
+    );
+}
