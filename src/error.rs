@@ -48,4 +48,34 @@ pub enum CliError {
         /// The error.
         source: appell::DynamicsError,
     },
+    /// A simulation failed after the output written so far (which stays complete).
+    #[error("{}: simulation failed: {}", path.display(), with_causes(source))]
+    Simulation {
+        /// The model file.
+        path: PathBuf,
+        /// The integrator's or the model's error, with the time and the last good state.
+        source: appell::integrate::IntegrateError<appell::DynamicsError>,
+    },
+    /// A command-line value is out of range or unknown.
+    #[error("{option} {value}: {reason}")]
+    Argument {
+        /// The option (`--rate`, ...).
+        option: &'static str,
+        /// The value given.
+        value: String,
+        /// What is wrong.
+        reason: &'static str,
+    },
+}
+
+/// `e` followed by its chain of sources, joined by `": "` (one line).
+fn with_causes(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        s.push_str(": ");
+        s.push_str(&c.to_string());
+        cause = c.source();
+    }
+    s
 }

@@ -3,6 +3,7 @@
 #![deny(missing_docs)]
 
 pub mod classic;
+pub mod csv_out;
 pub mod error;
 pub mod inspect;
 pub mod state_file;

@@ -29,6 +29,62 @@ enum Command {
         #[arg(long)]
         state: Option<PathBuf>,
     },
+    /// Simulate the passive motion of a URDF tree under gravity (fixed base, no joint
+    /// torques) and write it as CSV: `t`, `q.<joint>`…, `v.<joint>`…, `energy`.
+    ///
+    /// Rows at exactly t = k/rate. Rows are flushed one by one: if the integration fails,
+    /// what was written stays complete, the error (with its time) goes to stderr and the
+    /// exit status is 2.
+    ///
+    /// Example: mta simulate tests/data/trees/chain_5.urdf --state s.json --t-end 2
+    Simulate {
+        /// The model: a URDF file (`.urdf`). Scenario files (`.toml`) are planned.
+        model: PathBuf,
+        /// Initial state {"q": {joint: value}, "v": {...}}; missing joints are 0 (default:
+        /// all zero). Joint torques (`tau`) must be absent or zero.
+        #[arg(long)]
+        state: Option<PathBuf>,
+        /// End time, s (required for a URDF model).
+        #[arg(long = "t-end", value_name = "T")]
+        t_end: Option<f64>,
+        /// Output samples per second [default: 100].
+        #[arg(long, value_name = "HZ")]
+        rate: Option<f64>,
+        /// Integration method: dop853, dopri5, radau5, rk4 (fixed step 1/(10 rate))
+        /// [default: dop853].
+        #[arg(long, value_name = "NAME")]
+        method: Option<String>,
+        /// Relative tolerance; the absolute tolerance is the same [default: 1e-10].
+        #[arg(long, value_name = "R")]
+        rtol: Option<f64>,
+        /// Output file (default: standard output).
+        #[arg(long, value_name = "FILE.csv")]
+        out: Option<PathBuf>,
+    },
+}
+
+/// Options of `mta simulate` as given on the command line (unset ones take the defaults of
+/// the model kind).
+struct SimulateArgs {
+    state: Option<PathBuf>,
+    t_end: Option<f64>,
+    rate: Option<f64>,
+    method: Option<String>,
+    rtol: Option<f64>,
+    out: Option<PathBuf>,
+}
+
+fn load_state(state: &Option<PathBuf>, model: &Path) -> Result<(StateFile, PathBuf), CliError> {
+    Ok(match state {
+        Some(p) => (
+            serde_json::from_str::<StateFile>(&read(p)?).map_err(|source| CliError::Json {
+                path: p.clone(),
+                source,
+            })?,
+            p.clone(),
+        ),
+        None => (StateFile::default(), model.to_path_buf()),
+    })
 }
 
 fn read(path: &Path) -> Result<String, CliError> {
@@ -70,7 +126,149 @@ fn run(cli: Cli) -> Result<(), CliError> {
             );
             Ok(())
         }
+        Command::Simulate {
+            model,
+            state,
+            t_end,
+            rate,
+            method,
+            rtol,
+            out,
+        } => {
+            let args = SimulateArgs {
+                state,
+                t_end,
+                rate,
+                method,
+                rtol,
+                out,
+            };
+            let ext = model
+                .extension()
+                .and_then(|e| e.to_str())
+                .map(str::to_ascii_lowercase);
+            match ext.as_deref() {
+                Some("urdf") => simulate_urdf(&model, &args),
+                // Scenario files (`mta simulate SCENARIO.toml`): dispatch here to the
+                // scenario runner once it exists.
+                Some("toml") => Err(CliError::Argument {
+                    option: "MODEL",
+                    value: model.display().to_string(),
+                    reason: "scenario files are not supported yet (expected a .urdf model)",
+                }),
+                _ => Err(CliError::Argument {
+                    option: "MODEL",
+                    value: model.display().to_string(),
+                    reason: "unknown model file type (expected .urdf)",
+                }),
+            }
+        }
     }
+}
+
+/// `mta simulate MODEL.urdf`: the fixed-base tree under gravity, CSV rows as it goes.
+fn simulate_urdf(model: &Path, args: &SimulateArgs) -> Result<(), CliError> {
+    use appell::simulation::{Method, SimOptions, simulate};
+
+    let positive = |option: &'static str, x: f64| {
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            Err(CliError::Argument {
+                option,
+                value: x.to_string(),
+                reason: "must be a positive finite number",
+            })
+        }
+    };
+    let t_end = match args.t_end {
+        None => {
+            return Err(CliError::Argument {
+                option: "--t-end",
+                value: String::new(),
+                reason: "is required with a URDF model",
+            });
+        }
+        Some(t) if t.is_finite() && t >= 0.0 => t,
+        Some(t) => {
+            return Err(CliError::Argument {
+                option: "--t-end",
+                value: t.to_string(),
+                reason: "must be a finite number >= 0",
+            });
+        }
+    };
+    let rate = positive("--rate", args.rate.unwrap_or(100.0))?;
+    let rtol = positive("--rtol", args.rtol.unwrap_or(1e-10))?;
+    let method = match &args.method {
+        None => Method::Dop853,
+        Some(name) => Method::from_name(name).ok_or_else(|| CliError::Argument {
+            option: "--method",
+            value: name.clone(),
+            reason: "unknown method (expected dop853, dopri5, radau5 or rk4)",
+        })?,
+    };
+    let m = appell::urdf::parse_urdf(&read(model)?, appell::urdf::RootJoint::Fixed).map_err(
+        |source| CliError::Urdf {
+            path: model.to_path_buf(),
+            source,
+        },
+    )?;
+    let (file, state_path) = load_state(&args.state, model)?;
+    let vectors = file.to_vectors(&m).map_err(|reason| CliError::State {
+        path: state_path.clone(),
+        reason,
+    })?;
+    if let Some((name, _)) = file.tau.iter().find(|(_, x)| **x != 0.0) {
+        return Err(CliError::Argument {
+            option: "--state",
+            value: format!("{}: \"tau\".\"{name}\"", state_path.display()),
+            reason: "simulate has no joint torques (the tree moves passively)",
+        });
+    }
+    let initial = appell::State {
+        t: 0.0,
+        q: vectors.q,
+        v: vectors.v,
+    };
+    let mut settings = appell::integrate::Settings::default().rtol(rtol).atol(rtol);
+    if method == Method::Rk4 {
+        settings = settings.initial_step(0.1 / rate);
+    }
+    let options = SimOptions {
+        method,
+        settings,
+        sample_rate: Some(rate),
+        switch_partitions: true,
+    };
+    let (sink, out_name): (Box<dyn std::io::Write>, PathBuf) = match &args.out {
+        Some(p) => (
+            Box::new(std::fs::File::create(p).map_err(|source| CliError::Io {
+                path: p.clone(),
+                source,
+            })?),
+            p.clone(),
+        ),
+        None => (
+            Box::new(std::io::stdout().lock()),
+            PathBuf::from("<stdout>"),
+        ),
+    };
+    let io_err = |source| CliError::Io {
+        path: out_name.clone(),
+        source,
+    };
+    let mut csv = mta::csv_out::SimCsv::new(&m, sink).map_err(io_err)?;
+    let result = simulate(&m, &initial, t_end, &options, &mut csv);
+    // Rows written so far are flushed whatever happened; a write error comes first (the run
+    // stopped because of it).
+    let written = csv.finish();
+    written.map_err(io_err)?;
+    result.map_err(|source| CliError::Simulation {
+        path: model.to_path_buf(),
+        source,
+    })?;
+    Ok(())
 }
 
 fn main() -> ExitCode {
