@@ -1,0 +1,253 @@
+//! Core dynamics benchmarks, at Pinocchio's benchmark state (`benches/data/pinocchio_inputs.json`,
+//! copied from the `inputs` of `/work/shared/bench/pinocchio_bench.sh --json`; see
+//! `docs/performance.md`).
+//!
+//! | group | our call | Pinocchio's nearest call |
+//! |---|---|---|
+//! | `mass_matrix` | `update_positions` + `crba` (= `mass_matrix`) | `crba(model, data, q)` |
+//! | `bias` | `bias(q, v)` (kinematics + RNEA) | `nonLinearEffects(model, data, q, v)` |
+//! | `inverse_dynamics` | `inverse_dynamics(q, v, a)` | `rnea(model, data, q, v, a)` |
+//! | `forward_dynamics` | `forward_dynamics(q, v, tau)` (kinematics + ABA) | `aba(model, data, q, v, tau)` |
+//! | `kinematics` | `update_positions(q)` (poses, Jacobian, world inertias) | `computeJointJacobians(model, data, q)` |
+//! | `structural` | `update_kinematics(q, v)` + `update_structural` | — |
+//!
+//! Every call's inputs and outputs go through [`black_box`]. Run with
+//! `RUSTFLAGS="-C target-cpu=native" cargo bench --bench core` to match Pinocchio's
+//! `-march=native` build. `MTA_BENCH_FILTER=<model,...>` restricts the models.
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use appell::urdf::{RootJoint, load_urdf};
+use appell::{Model, Workspace, dynamics, kinematics, structural};
+use criterion::{BenchmarkGroup, Criterion, SamplingMode, criterion_group, criterion_main};
+use serde_json::Value;
+
+/// One benchmark model with its state in our coordinate order.
+struct Case {
+    name: String,
+    model: Model,
+    q: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    tau: Vec<f64>,
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Reorders a vector given in Pinocchio's joint order (`names`) into ours.
+fn reorder(model: &Model, names: &[String], x: &[f64]) -> Vec<f64> {
+    assert_eq!(names.len(), x.len());
+    model
+        .q_names()
+        .iter()
+        .map(|n| {
+            let k = names
+                .iter()
+                .position(|m| m == n)
+                .unwrap_or_else(|| panic!("joint {n} missing from the bench inputs"));
+            x[k]
+        })
+        .collect()
+}
+
+fn cases() -> Vec<Case> {
+    let path = root().join("benches/data/pinocchio_inputs.json");
+    let text = std::fs::read_to_string(&path).expect("benches/data/pinocchio_inputs.json");
+    let data: Value = serde_json::from_str(&text).expect("valid JSON");
+    let filter: Option<Vec<String>> = std::env::var("MTA_BENCH_FILTER")
+        .ok()
+        .map(|s| s.split(',').map(str::to_owned).collect());
+    let vec = |v: &Value| -> Vec<f64> {
+        v.as_array()
+            .expect("array")
+            .iter()
+            .map(|x| x.as_f64().expect("number"))
+            .collect()
+    };
+    let mut out = Vec::new();
+    for m in data["models"].as_array().expect("models") {
+        let name = m["name"].as_str().expect("name").to_owned();
+        if let Some(f) = &filter
+            && !f.contains(&name)
+        {
+            continue;
+        }
+        let urdf = root().join(Path::new(m["urdf"].as_str().expect("urdf")));
+        let model = load_urdf(&urdf, RootJoint::Fixed).expect("URDF loads");
+        let names: Vec<String> = m["joint_names"]
+            .as_array()
+            .expect("joint_names")
+            .iter()
+            .map(|s| s.as_str().expect("name").to_owned())
+            .collect();
+        assert_eq!(
+            model.nq(),
+            names.len(),
+            "{name}: nq differs from Pinocchio's"
+        );
+        let inp = &m["inputs"];
+        let outp = &m["outputs"];
+        let case = Case {
+            q: reorder(&model, &names, &vec(&inp["q"])),
+            v: reorder(&model, &names, &vec(&inp["v"])),
+            a: reorder(&model, &names, &vec(&inp["a"])),
+            tau: reorder(&model, &names, &vec(&inp["tau"])),
+            name,
+            model,
+        };
+        check(&case, |k| reorder(&case.model, &names, &vec(&outp[k])));
+        out.push(case);
+    }
+    out
+}
+
+/// Our results at the bench state agree with Pinocchio's (`outputs` of its JSON).
+fn check(cs: &Case, pin: impl Fn(&str) -> Vec<f64>) {
+    let mut ws = Workspace::new(&cs.model);
+    let close = |what: &str, ours: &[f64], theirs: &[f64], rtol: f64| {
+        let scale = theirs.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
+        for (k, (a, b)) in ours.iter().zip(theirs).enumerate() {
+            assert!(
+                (a - b).abs() <= rtol * scale,
+                "{}: {what}[{k}] = {a}, Pinocchio {b}",
+                cs.name
+            );
+        }
+    };
+    let m = dynamics::mass_matrix(&cs.model, &mut ws, &cs.q).expect("mass matrix");
+    let diag: Vec<f64> = (0..cs.model.nu()).map(|k| m[(k, k)]).collect();
+    close("M_diag", &diag, &pin("M_diag"), 1e-9);
+    let h = dynamics::bias(&cs.model, &mut ws, &cs.q, &cs.v).expect("bias");
+    close("nle", h.as_slice(), &pin("nonLinearEffects"), 1e-9);
+    let t = dynamics::inverse_dynamics(&cs.model, &mut ws, &cs.q, &cs.v, &cs.a).expect("rnea");
+    close("rnea", t.as_slice(), &pin("rnea"), 1e-9);
+    // ABA at the wide-limit states is ill-conditioned: a looser tolerance.
+    let a = dynamics::forward_dynamics(&cs.model, &mut ws, &cs.q, &cs.v, &cs.tau).expect("aba");
+    close("aba", a.as_slice(), &pin("aba"), 1e-6);
+}
+
+fn configure(g: &mut BenchmarkGroup<'_, criterion::measurement::WallTime>) {
+    // Equal-length samples, like Pinocchio's N back-to-back calls per measurement.
+    g.sampling_mode(SamplingMode::Flat)
+        .sample_size(20)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
+}
+
+fn bench_core(c: &mut Criterion) {
+    let cases = cases();
+
+    let mut g = c.benchmark_group("mass_matrix");
+    configure(&mut g);
+    for cs in &cases {
+        let mut ws = Workspace::new(&cs.model);
+        g.bench_function(&cs.name, |b| {
+            b.iter(|| {
+                let m = dynamics::mass_matrix(black_box(&cs.model), &mut ws, black_box(&cs.q))
+                    .expect("mass matrix");
+                black_box(m);
+            })
+        });
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("forward_dynamics");
+    configure(&mut g);
+    for cs in &cases {
+        let mut ws = Workspace::new(&cs.model);
+        g.bench_function(&cs.name, |b| {
+            b.iter(|| {
+                let r = dynamics::forward_dynamics(
+                    black_box(&cs.model),
+                    &mut ws,
+                    black_box(&cs.q),
+                    black_box(&cs.v),
+                    black_box(&cs.tau),
+                )
+                .expect("forward dynamics");
+                black_box(r);
+            })
+        });
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("bias");
+    configure(&mut g);
+    for cs in &cases {
+        let mut ws = Workspace::new(&cs.model);
+        g.bench_function(&cs.name, |b| {
+            b.iter(|| {
+                let r = dynamics::bias(
+                    black_box(&cs.model),
+                    &mut ws,
+                    black_box(&cs.q),
+                    black_box(&cs.v),
+                )
+                .expect("bias");
+                black_box(r);
+            })
+        });
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("inverse_dynamics");
+    configure(&mut g);
+    for cs in &cases {
+        let mut ws = Workspace::new(&cs.model);
+        g.bench_function(&cs.name, |b| {
+            b.iter(|| {
+                let r = dynamics::inverse_dynamics(
+                    black_box(&cs.model),
+                    &mut ws,
+                    black_box(&cs.q),
+                    black_box(&cs.v),
+                    black_box(&cs.a),
+                )
+                .expect("inverse dynamics");
+                black_box(r);
+            })
+        });
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("kinematics");
+    configure(&mut g);
+    for cs in &cases {
+        let mut ws = Workspace::new(&cs.model);
+        g.bench_function(&cs.name, |b| {
+            b.iter(|| {
+                kinematics::update_positions(black_box(&cs.model), &mut ws, black_box(&cs.q))
+                    .expect("positions");
+                black_box(ws.joint_jacobian());
+            })
+        });
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("structural");
+    configure(&mut g);
+    for cs in &cases {
+        let mut ws = Workspace::new(&cs.model);
+        g.bench_function(&cs.name, |b| {
+            b.iter(|| {
+                kinematics::update_kinematics(
+                    black_box(&cs.model),
+                    &mut ws,
+                    black_box(&cs.q),
+                    black_box(&cs.v),
+                )
+                .expect("kinematics");
+                structural::update_structural(&cs.model, &mut ws);
+                black_box(&ws);
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_core);
+criterion_main!(benches);
