@@ -45,17 +45,17 @@ enum Command {
         #[arg(long)]
         state: Option<PathBuf>,
         /// End time, s (required for a URDF model).
-        #[arg(long = "t-end", value_name = "T")]
+        #[arg(long = "t-end", value_name = "T", allow_negative_numbers = true)]
         t_end: Option<f64>,
         /// Output samples per second [default: 100].
-        #[arg(long, value_name = "HZ")]
+        #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
         rate: Option<f64>,
         /// Integration method: dop853, dopri5, radau5, rk4 (fixed step 1/(10 rate))
         /// [default: dop853].
         #[arg(long, value_name = "NAME")]
         method: Option<String>,
         /// Relative tolerance; the absolute tolerance is the same [default: 1e-10].
-        #[arg(long, value_name = "R")]
+        #[arg(long, value_name = "R", allow_negative_numbers = true)]
         rtol: Option<f64>,
         /// Output file (default: standard output).
         #[arg(long, value_name = "FILE.csv")]

@@ -1,0 +1,517 @@
+//! Failing runs of `appell::simulation::simulate` and of `mta simulate`: the typed error with
+//! its time and last good state, and the CSV streamed so far (`mta::csv_out::SimCsv` into a
+//! file) complete up to the failure. Also event location on a model: a pendulum crossing the
+//! vertical, against the exact (elliptic-integral) time.
+
+use std::f64::consts::FRAC_PI_2;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use appell::constraint::UnknownReference;
+use appell::integrate::{
+    Direction, Dop853, EventAction, IntegrateError, MemoryRecorder, Settings, Simulation,
+};
+use appell::simulation::{Method, MultibodySystem, SimOptions, simulate};
+use appell::{
+    DynamicsError, ForceElement, ForceFault, Inertia, JointKind, Model, ModelBuilder, State,
+    Transform, Vec3, WORLD, Workspace,
+};
+use mta::csv_out::SimCsv;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("sim_failures");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// How [`Faulty`] fails after its time.
+#[derive(Clone, Copy, Debug)]
+enum Mode {
+    /// Writes NaN into the joint force.
+    Nan,
+    /// Returns [`ForceFault::Domain`].
+    Fault,
+}
+
+/// A force element that is zero until `after`, then fails.
+#[derive(Clone, Debug)]
+struct Faulty {
+    after: f64,
+    mode: Mode,
+}
+
+impl ForceElement for Faulty {
+    fn name(&self) -> &str {
+        "faulty"
+    }
+    fn bind(&mut self, _model: &Model) -> Result<(), UnknownReference> {
+        Ok(())
+    }
+    fn apply(
+        &self,
+        _model: &Model,
+        _ws: &mut Workspace,
+        t: f64,
+        _q: &[f64],
+        _u: &[f64],
+        tau: &mut [f64],
+    ) -> Result<(), ForceFault> {
+        if t > self.after {
+            match self.mode {
+                Mode::Nan => tau[0] = f64::NAN,
+                Mode::Fault => return Err(ForceFault::Domain { what: "t > 0.5" }),
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A double pendulum (hinges about y, links of 1 m) with optional extra force elements.
+fn double_pendulum(force: Option<Faulty>) -> Model {
+    let mut b = ModelBuilder::new();
+    b.body(
+        "upper",
+        Inertia::cuboid(1.0, Vec3::new(0.0, 0.0, -0.5), Vec3::new(0.05, 0.05, 1.0)),
+    );
+    b.body(
+        "lower",
+        Inertia::cuboid(0.7, Vec3::new(0.0, 0.0, -0.5), Vec3::new(0.05, 0.05, 1.0)),
+    );
+    b.joint(
+        "shoulder",
+        JointKind::Revolute { axis: Vec3::y() },
+        WORLD,
+        "upper",
+        Transform::identity(),
+    );
+    b.joint(
+        "elbow",
+        JointKind::Revolute { axis: Vec3::y() },
+        "upper",
+        "lower",
+        Transform::from_translation(Vec3::new(0.0, 0.0, -1.0)),
+    );
+    if let Some(f) = force {
+        b.force(f);
+    }
+    b.build().unwrap()
+}
+
+fn swinging() -> State {
+    State {
+        t: 0.0,
+        q: vec![1.2, -0.4],
+        v: vec![0.0, 1.0],
+    }
+}
+
+fn options() -> SimOptions {
+    SimOptions {
+        method: Method::Dop853,
+        settings: Settings::default().rtol(1e-10).atol(1e-10),
+        sample_rate: Some(100.0),
+        switch_partitions: true,
+    }
+}
+
+/// Reads a CSV written by [`SimCsv`]: every line complete (ends in a newline, as many cells as
+/// the header, every cell a number); returns the rows.
+fn read_complete_csv(path: &Path, columns: usize) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(text.ends_with('\n'), "last line incomplete: {text:?}");
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap().split(',').count(), columns);
+    lines
+        .map(|l| {
+            let row: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+            assert_eq!(row.len(), columns, "incomplete row {l:?}");
+            assert!(row.iter().all(|x| x.is_finite()), "{l}");
+            row
+        })
+        .collect()
+}
+
+/// Runs `model` from `state` into a CSV file; returns the error and the rows read back.
+fn failing_run(
+    model: &Model,
+    state: &State,
+    t_end: f64,
+    opts: &SimOptions,
+    file: &str,
+) -> (IntegrateError<DynamicsError>, Vec<Vec<f64>>) {
+    let path = scratch(file);
+    let mut csv = SimCsv::new(model, std::fs::File::create(&path).unwrap()).unwrap();
+    let err = simulate(model, state, t_end, opts, &mut csv).expect_err("the run must fail");
+    // No explicit flush: every row is on disk already, even before `csv` is dropped.
+    let rows = read_complete_csv(&path, 2 + model.nq() + model.nu());
+    assert_eq!(rows.len(), csv.rows());
+    drop(csv);
+    (err, rows)
+}
+
+/// Rows at t = k/100 for every k with k/100 <= t_good, no more, no less.
+fn check_rows_up_to(rows: &[Vec<f64>], t_good: f64) {
+    for (k, r) in rows.iter().enumerate() {
+        assert_eq!(r[0], k as f64 / 100.0);
+    }
+    let last = rows.last().unwrap()[0];
+    assert!(
+        last <= t_good,
+        "row at {last} after the last good time {t_good}"
+    );
+    assert!(
+        t_good - last < 0.01,
+        "rows end at {last}, last good time {t_good}"
+    );
+}
+
+/// The model checks the joint forces of its elements, so a NaN comes back as a typed
+/// force-element error (not as the integrator's generic non-finite derivative).
+#[test]
+fn nan_force_gives_typed_error_with_time_and_state() {
+    let model = double_pendulum(Some(Faulty {
+        after: 0.5,
+        mode: Mode::Nan,
+    }));
+    let (err, rows) = failing_run(&model, &swinging(), 2.0, &options(), "nan.csv");
+    let (t_good, y) = (err.time().unwrap(), err.last_state().unwrap().to_vec());
+    match &err {
+        IntegrateError::System {
+            source:
+                DynamicsError::ForceElement {
+                    element,
+                    fault: ForceFault::NonFinite { value },
+                },
+            t_eval,
+            t,
+            ..
+        } => {
+            assert_eq!(element, "faulty");
+            assert!(value.is_nan());
+            assert!(*t <= 0.5 && *t_eval > 0.5, "t = {t}, t_eval = {t_eval}");
+        }
+        other => panic!("expected a force-element error, got {other:?}"),
+    }
+    assert!(t_good > 0.4, "last good t = {t_good}");
+    check_rows_up_to(&rows, t_good);
+    // The last good state is that of the same motion without the fault.
+    assert_eq!(y.len(), 4);
+    let clean = double_pendulum(None);
+    let mut nothing = |_: &Model, _: &Workspace, _: f64, _: &[f64], _: &[f64], _: &[f64]| {
+        ControlFlow::Continue(())
+    };
+    let ok = simulate(&clean, &swinging(), t_good, &options(), &mut nothing).unwrap();
+    for (a, b) in y.iter().zip(&ok.y) {
+        assert!((a - b).abs() < 1e-8, "last good state {y:?} vs {:?}", ok.y);
+    }
+    println!("NaN force: {err}");
+}
+
+#[test]
+fn force_fault_gives_typed_system_error() {
+    let model = double_pendulum(Some(Faulty {
+        after: 0.5,
+        mode: Mode::Fault,
+    }));
+    let (err, rows) = failing_run(&model, &swinging(), 2.0, &options(), "fault.csv");
+    match &err {
+        IntegrateError::System {
+            source: DynamicsError::ForceElement { element, fault },
+            t_eval,
+            t,
+            y,
+        } => {
+            assert_eq!(element, "faulty");
+            assert!(matches!(fault, ForceFault::Domain { what: "t > 0.5" }));
+            assert!(*t <= 0.5 && *t_eval > 0.5, "t = {t}, t_eval = {t_eval}");
+            assert_eq!(y.len(), 4);
+            assert!(y.iter().all(|x| x.is_finite()));
+        }
+        other => panic!("expected a force-element error, got {other:?}"),
+    }
+    check_rows_up_to(&rows, err.time().unwrap());
+    let text = err.to_string();
+    assert!(
+        text.contains("t = 0.5") || text.contains("t = 0.4"),
+        "{text}"
+    );
+}
+
+#[test]
+fn too_many_steps() {
+    let model = double_pendulum(None);
+    let mut opts = options();
+    opts.settings = opts.settings.max_steps(5);
+    let (err, rows) = failing_run(&model, &swinging(), 2.0, &opts, "steps.csv");
+    match &err {
+        IntegrateError::TooManySteps { max_steps, t, y } => {
+            assert_eq!(*max_steps, 5);
+            assert!(*t > 0.0 && *t < 2.0);
+            assert_eq!(y.len(), 4);
+        }
+        other => panic!("expected TooManySteps, got {other:?}"),
+    }
+    check_rows_up_to(&rows, err.time().unwrap());
+}
+
+/// A free body with an attitude servo pulling its pitch to π/2 (critically damped):
+/// pitch → π/2 exponentially, and the Cardan rates become undefined in finite time.
+#[derive(Clone, Debug)]
+struct PitchServo;
+
+impl ForceElement for PitchServo {
+    fn name(&self) -> &str {
+        "pitch servo"
+    }
+    fn bind(&mut self, _model: &Model) -> Result<(), UnknownReference> {
+        Ok(())
+    }
+    fn apply(
+        &self,
+        _model: &Model,
+        _ws: &mut Workspace,
+        _t: f64,
+        q: &[f64],
+        u: &[f64],
+        tau: &mut [f64],
+    ) -> Result<(), ForceFault> {
+        let (k, c) = (100.0, 20.0);
+        tau[3] -= c * u[3];
+        tau[4] -= k * (q[4] - FRAC_PI_2) + c * u[4];
+        tau[5] -= c * u[5];
+        Ok(())
+    }
+}
+
+fn free_body(servo: bool) -> Model {
+    let mut b = ModelBuilder::new();
+    b.gravity(Vec3::zeros());
+    b.body("box", Inertia::diagonal(1.0, Vec3::zeros(), 1.0, 1.0, 1.0));
+    b.joint(
+        "float",
+        JointKind::Free,
+        WORLD,
+        "box",
+        Transform::identity(),
+    );
+    if servo {
+        b.force(PitchServo);
+    }
+    b.build().unwrap()
+}
+
+#[test]
+fn cardan_singularity_of_a_free_joint() {
+    // Reached during the run.
+    let model = free_body(true);
+    let state = State {
+        t: 0.0,
+        q: vec![0.0; 6],
+        v: vec![0.1, 0.0, 0.0, 0.0, 0.0, 0.0],
+    };
+    let (err, rows) = failing_run(&model, &state, 10.0, &options(), "cardan.csv");
+    match &err {
+        IntegrateError::System {
+            source: DynamicsError::CardanSingularity { joint, pitch },
+            t,
+            y,
+            ..
+        } => {
+            assert_eq!(joint, "float");
+            assert!((pitch - FRAC_PI_2).abs() < 1e-7, "pitch {pitch}");
+            assert!(*t > 0.5 && *t < 10.0, "t = {t}");
+            assert_eq!(y.len(), 12);
+            assert!((y[4] - FRAC_PI_2).abs() < 1e-6);
+        }
+        other => panic!("expected a Cardan singularity, got {other:?}"),
+    }
+    check_rows_up_to(&rows, err.time().unwrap());
+    println!("servo: {err}");
+
+    // Starting there.
+    let model = free_body(false);
+    let mut state = State::neutral(&model);
+    state.q[4] = FRAC_PI_2;
+    state.v[5] = 1.0;
+    let mut nothing = |_: &Model, _: &Workspace, _: f64, _: &[f64], _: &[f64], _: &[f64]| {
+        ControlFlow::Continue(())
+    };
+    let err = simulate(&model, &state, 1.0, &options(), &mut nothing).unwrap_err();
+    assert!(
+        matches!(
+            &err,
+            IntegrateError::System {
+                source: DynamicsError::CardanSingularity { .. },
+                t: 0.0,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+}
+
+/// Complete elliptic integral of the first kind $K(k)$ by the arithmetic-geometric mean.
+fn elliptic_k(k: f64) -> f64 {
+    let (mut a, mut b) = (1.0f64, (1.0 - k * k).sqrt());
+    for _ in 0..40 {
+        (a, b) = (0.5 * (a + b), (a * b).sqrt());
+    }
+    std::f64::consts::PI / (2.0 * a)
+}
+
+#[test]
+fn event_locates_pendulum_crossing_the_vertical() {
+    // A point mass on a massless rod of 1 m, released at rest from 1 rad.
+    let (len, g, theta0) = (1.0, 9.81, 1.0f64);
+    let mut b = ModelBuilder::new();
+    b.body("bob", Inertia::point(1.0, Vec3::new(0.0, 0.0, -len)));
+    b.joint(
+        "hinge",
+        JointKind::Revolute { axis: Vec3::y() },
+        WORLD,
+        "bob",
+        Transform::identity(),
+    );
+    let model = b.build().unwrap();
+    // Quarter period: K(sin(θ0/2)) sqrt(L/g); crossings at (2n+1) T/4.
+    let quarter = elliptic_k((0.5 * theta0).sin()) * (len / g).sqrt();
+    let small_angle = 0.5 * std::f64::consts::PI * (len / g).sqrt();
+    assert!(
+        quarter > small_angle * 1.05,
+        "finite amplitude lengthens the period"
+    );
+
+    let mut sys = MultibodySystem::new(&model);
+    let mut stepper = Dop853::new(2, Settings::default().rtol(1e-13).atol(1e-13)).unwrap();
+    let mut rec = MemoryRecorder::new(2);
+    let summary = Simulation::new()
+        .sample_rate(10.0)
+        .event(|_t, y| y[0], Direction::Both, EventAction::Record)
+        .run(&mut stepper, &mut sys, 0.0, &[theta0, 0.0], 3.0, &mut rec)
+        .unwrap();
+    let hits = rec.events();
+    let expected: Vec<f64> = (0..)
+        .map(|n| (2 * n + 1) as f64 * quarter)
+        .take_while(|&t| t <= 3.0)
+        .collect();
+    assert_eq!(hits.len(), expected.len(), "{hits:?}");
+    assert_eq!(summary.events, expected.len());
+    for (i, (hit, want)) in hits.iter().zip(&expected).enumerate() {
+        assert_eq!(hit.rising, i % 2 == 1, "direction of crossing {i}");
+        assert!(
+            (hit.t - want).abs() < 1e-9,
+            "crossing {i} at {} vs exact {want} (error {:e})",
+            hit.t,
+            hit.t - want
+        );
+        let y = rec.event_state(i);
+        assert!(y[0].abs() < 1e-9, "angle at the event {}", y[0]);
+        // Energy: the speed at the bottom.
+        let speed = (2.0 * g * len * (1.0 - theta0.cos())).sqrt() / len;
+        assert!((y[1].abs() - speed).abs() < 1e-8);
+    }
+    println!(
+        "pendulum: {} crossings, worst error {:.2e} s",
+        hits.len(),
+        hits.iter()
+            .zip(&expected)
+            .map(|(h, w)| (h.t - w).abs())
+            .fold(0.0, f64::max)
+    );
+}
+
+const FLOATING: &str = r#"<robot name="floater">
+  <link name="base"/>
+  <link name="box">
+    <inertial><origin xyz="0 0 0"/><mass value="1"/>
+      <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+  </link>
+  <joint name="float" type="floating"><parent link="base"/><child link="box"/></joint>
+</robot>
+"#;
+
+/// The tool on a failing run: exit status 2, one line naming the file, the time and the
+/// culprit, and the CSV written so far complete.
+#[test]
+fn cli_failure_keeps_the_csv_and_names_the_time() {
+    let urdf = scratch("floater.urdf");
+    std::fs::write(&urdf, FLOATING).unwrap();
+    let state = scratch("floater_state.json");
+    std::fs::write(
+        &state,
+        r#"{"q": {"float.pitch": 1.5707963267948966}, "v": {"float.wz": 1}}"#,
+    )
+    .unwrap();
+    let csv = scratch("floater.csv");
+    let out = Command::new(env!("CARGO_BIN_EXE_mta"))
+        .arg("simulate")
+        .arg(&urdf)
+        .arg("--state")
+        .arg(&state)
+        .args(["--t-end", "1", "--out"])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{stderr}");
+    let line = lines[0];
+    for needle in [urdf.to_str().unwrap(), "t = 0", "float", "Cardan"] {
+        assert!(line.contains(needle), "{needle:?} missing in {line:?}");
+    }
+    // The integrator evaluates the right-hand side before the first sample, so only the
+    // header was written, and it is complete.
+    let rows = read_complete_csv(&csv, 1 + 6 + 6 + 1);
+    assert!(rows.is_empty());
+}
+
+/// Bad arguments and files: exit status 2 and one line naming the culprit, before any
+/// output.
+#[test]
+fn cli_bad_input() {
+    let urdf = scratch("floater_bad.urdf");
+    std::fs::write(&urdf, FLOATING).unwrap();
+    let bad_state = scratch("bad_state.json");
+    std::fs::write(&bad_state, r#"{"q": {"nope": 1}}"#).unwrap();
+    let toml = scratch("scenario.toml");
+    std::fs::write(&toml, "").unwrap();
+    let u = urdf.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (
+            vec![u, "--t-end", "1", "--method", "euler"],
+            vec!["--method", "euler"],
+        ),
+        (vec![u, "--t-end", "1", "--rate", "0"], vec!["--rate"]),
+        (vec![u, "--t-end", "1", "--rtol", "-1"], vec!["--rtol"]),
+        (vec![u, "--t-end", "nan"], vec!["--t-end"]),
+        (vec![u], vec!["--t-end", "required"]),
+        (
+            vec![u, "--t-end", "1", "--state", bad_state.to_str().unwrap()],
+            vec![bad_state.to_str().unwrap(), "nope"],
+        ),
+        (
+            vec!["/no/such/model.urdf", "--t-end", "1"],
+            vec!["/no/such/model.urdf"],
+        ),
+        (
+            vec![toml.to_str().unwrap(), "--t-end", "1"],
+            vec!["scenario.toml"],
+        ),
+    ];
+    for (args, needles) in cases {
+        let out = Command::new(env!("CARGO_BIN_EXE_mta"))
+            .arg("simulate")
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty(), "{args:?}");
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        for n in needles {
+            assert!(stderr.contains(n), "{args:?}: {n:?} missing in {stderr:?}");
+        }
+    }
+}
