@@ -519,8 +519,8 @@ proptest! {
         update_kinematics(m, &mut ws, &c.q, &c.u).unwrap();
         update_structural(m, &mut ws);
         for (i, b) in m.body_ids().enumerate() {
-            let a_fd = (&plus[i].0 - &minus[i].0) / (2.0 * FD_STEP);
-            let e_fd = (&plus[i].1 - &minus[i].1) / (2.0 * FD_STEP);
+            let a_fd = (plus[i].0 - minus[i].0) / (2.0 * FD_STEP);
+            let e_fd = (plus[i].1 - minus[i].1) / (2.0 * FD_STEP);
             let name = &m.body(b).name;
             assert_close_vec3(&format!("a0_C of {name}"), &ws.a0_c(b), &Vec3::from_column_slice(a_fd.as_slice()), FD_TOL)?;
             assert_close_vec3(&format!("ε0 of {name}"), &ws.eps0(b), &Vec3::from_column_slice(e_fd.as_slice()), FD_TOL)?;
