@@ -132,3 +132,20 @@ pub fn assemble_bias(model: &Model, ws: &Workspace, out: &mut DVector<f64>) {
         *out += ws.w_c[i].tr_mul(&lin) + ws.w_omega[i].tr_mul(&ang);
     }
 }
+
+/// Acceleration (world) of the body point at world position `point` for joint accelerations
+/// `udot`: $a_P = W_P \dot u + a^0_P$. Precondition: current kinematics.
+pub fn point_acceleration(
+    model: &Model,
+    ws: &Workspace,
+    body: BodyId,
+    point: &Vec3,
+    udot: &[f64],
+) -> Vec3 {
+    let r = point - ws.origin;
+    let mut a = point_bias_acceleration(ws, body, point);
+    for_each_ancestor_column(model, body, |k| {
+        a += col(ws, k).point_velocity(&r) * udot[k]
+    });
+    a
+}

@@ -1,0 +1,376 @@
+//! The machine-tractor assembly as an `appell` model: the articulated tractor KhTZ-242K
+//! (Fig. 1-2), optionally with the trailed sower Vega-8 Profi (Fig. 4).
+//!
+//! | body | joint to its parent | coordinates |
+//! |---|---|---|
+//! | `front` half-frame | `front`: free joint from the world | $X, Y, Z, \alpha, \beta, \gamma$ |
+//! | `fl`, `fr` wheels | `spin_fl`, `spin_fr`: revolute about the front axle | spin angles |
+//! | `articulation` (massless) | `psi`: vertical hinge, driven $\psi(t)$ | ψ |
+//! | `rear` half-frame | `oscillation`: longitudinal pin | relative roll |
+//! | `rl`, `rr` wheels | `spin_rl`, `spin_rr` | spin angles |
+//! | `sower` frame | `hitch`: pin (spherical) at $D_{hr} = D_{hf}$ | Cardan angles |
+//! | `sl`, `sr` wheels | `spin_sl`, `spin_sr` | spin angles |
+//!
+//! Constraints: the driven articulation angle (rheonomic) and, with
+//! [`LateralModel::Constraint`], no side slip of the ground point under each axle
+//! (nonholonomic knife edges at the front, rear and sower axles). Force elements: six tyres,
+//! the speed governor on the four tractor wheels, the oscillation pin's spring-damper and the
+//! soil on the sower's openers.
+
+use std::sync::Arc;
+
+use appell::{
+    BodyId, DrivenJoint, Inertia, JointKind, JointSpringDamper, Model, ModelBuilder, ModelError,
+    PointVelocity, State, TimeFunction, Transform, Vec3, WORLD,
+};
+
+use crate::drive::SpeedGovernor;
+use crate::params::{BodyParams, LateralModel, SowerParams, TractorParams, WheelParams};
+use crate::soil::OpenerSoil;
+use crate::terrain::HeightField;
+use crate::tyre::Tyre;
+
+/// Names of the tractor's wheels, in the paper's order 11, 12, 21, 22.
+pub const TRACTOR_WHEELS: [&str; 4] = ["fl", "fr", "rl", "rr"];
+/// Names of the sower's wheels.
+pub const SOWER_WHEELS: [&str; 2] = ["sl", "sr"];
+
+/// What to build.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AssemblyConfig {
+    /// The tractor.
+    pub tractor: TractorParams,
+    /// The sower, if hitched.
+    pub sower: Option<SowerParams>,
+    /// Working speed, m/s (the governor's target and the initial speed).
+    pub speed: f64,
+}
+
+/// A built assembly: the model and what the output needs to read from it.
+#[derive(Clone, Debug)]
+pub struct Assembly {
+    /// The multibody model.
+    pub model: Model,
+    /// The configuration it was built from.
+    pub config: AssemblyConfig,
+    /// Tyres in wheel order (`fl fr rl rr`, then `sl sr`).
+    pub tyres: Vec<Tyre>,
+    /// The soil on the openers, if a sower is hitched.
+    pub soil: Option<OpenerSoil>,
+    /// The speed governor.
+    pub governor: SpeedGovernor,
+    /// Body ids: front, rear, sower.
+    pub front: BodyId,
+    /// Rear half-frame.
+    pub rear: BodyId,
+    /// Sower frame.
+    pub sower: Option<BodyId>,
+    /// Wheel bodies in tyre order.
+    pub wheels: Vec<BodyId>,
+}
+
+fn body_inertia(b: &BodyParams, origin: [f64; 2]) -> Inertia {
+    Inertia::diagonal(
+        b.mass,
+        Vec3::new(b.com[0] - origin[0], 0.0, b.com[1] - origin[1]),
+        b.inertia[0],
+        b.inertia[1],
+        b.inertia[2],
+    )
+}
+
+fn wheel_inertia(w: &WheelParams) -> Inertia {
+    Inertia::diagonal(
+        w.mass,
+        Vec3::zeros(),
+        w.diametral_inertia,
+        w.spin_inertia,
+        w.diametral_inertia,
+    )
+}
+
+fn at(x: f64, y: f64, z: f64) -> Transform {
+    Transform::from_translation(Vec3::new(x, y, z))
+}
+
+impl Assembly {
+    /// Builds the model on `terrain`.
+    pub fn build(
+        config: &AssemblyConfig,
+        terrain: Arc<dyn HeightField>,
+    ) -> Result<Self, ModelError> {
+        let t = &config.tractor;
+        let mut b = ModelBuilder::new();
+        let side_force = t.lateral == LateralModel::MagicFormula;
+        // Front half-frame: body frame at its centre of mass.
+        let f0 = t.front.com;
+        b.body("front", body_inertia(&t.front, f0));
+        b.joint(
+            "front",
+            JointKind::Free,
+            WORLD,
+            "front",
+            Transform::identity(),
+        );
+        let spin = JointKind::Revolute { axis: Vec3::y() };
+        let mut tyres = Vec::new();
+        let mut add_wheel = |b: &mut ModelBuilder,
+                             name: &str,
+                             parent: &str,
+                             place: Transform,
+                             w: &WheelParams,
+                             tyre: &crate::tyre::TyreParams| {
+            b.body(name, wheel_inertia(w));
+            b.joint(format!("spin_{name}"), spin, parent, name, place);
+            let tyre = Tyre::new(
+                format!("tyre_{name}"),
+                name,
+                format!("spin_{name}"),
+                *tyre,
+                side_force,
+                Arc::clone(&terrain),
+            );
+            b.force(tyre.clone());
+            tyres.push(tyre);
+        };
+        let half = t.track / 2.0;
+        add_wheel(
+            &mut b,
+            "fl",
+            "front",
+            at(t.front_axle - f0[0], half, t.axle_height - f0[1]),
+            &t.wheel,
+            &t.tyre,
+        );
+        add_wheel(
+            &mut b,
+            "fr",
+            "front",
+            at(t.front_axle - f0[0], -half, t.axle_height - f0[1]),
+            &t.wheel,
+            &t.tyre,
+        );
+        // Articulation: vertical hinge (driven), then the oscillation pin; the rear frame's
+        // origin is the hinge point.
+        let hinge = [0.0, t.hinge_height];
+        b.body("articulation", Inertia::zero());
+        b.joint(
+            "psi",
+            JointKind::Revolute { axis: Vec3::z() },
+            "front",
+            "articulation",
+            at(-f0[0], 0.0, hinge[1] - f0[1]),
+        );
+        b.body("rear", body_inertia(&t.rear, hinge));
+        b.joint(
+            "oscillation",
+            JointKind::Revolute { axis: Vec3::x() },
+            "articulation",
+            "rear",
+            Transform::identity(),
+        );
+        add_wheel(
+            &mut b,
+            "rl",
+            "rear",
+            at(-t.rear_axle, half, t.axle_height - hinge[1]),
+            &t.wheel,
+            &t.tyre,
+        );
+        add_wheel(
+            &mut b,
+            "rr",
+            "rear",
+            at(-t.rear_axle, -half, t.axle_height - hinge[1]),
+            &t.wheel,
+            &t.tyre,
+        );
+        let psi = t.articulation_angle;
+        b.constraint(DrivenJoint::new(
+            "articulation",
+            "psi",
+            TimeFunction::constant(psi),
+        ));
+        b.force(JointSpringDamper::new(
+            "oscillation_pin",
+            "oscillation",
+            t.oscillation_stiffness,
+            t.oscillation_damping,
+            0.0,
+        ));
+        if !side_force {
+            b.constraint(PointVelocity::knife_edge(
+                "front_axle",
+                "front",
+                Vec3::new(t.front_axle - f0[0], 0.0, -f0[1]),
+                Vec3::y(),
+            ));
+            b.constraint(PointVelocity::knife_edge(
+                "rear_axle",
+                "rear",
+                Vec3::new(-t.rear_axle, 0.0, -hinge[1]),
+                Vec3::y(),
+            ));
+        }
+        let mut soil = None;
+        if let Some(s) = &config.sower {
+            let h0 = t.hitch;
+            b.body("sower", body_inertia(&s.frame, h0));
+            b.joint(
+                "hitch",
+                JointKind::Spherical,
+                "rear",
+                "sower",
+                at(h0[0] - hinge[0], 0.0, h0[1] - hinge[1]),
+            );
+            let sh = s.wheel_track / 2.0;
+            add_wheel(
+                &mut b,
+                "sl",
+                "sower",
+                at(s.wheel_x - h0[0], sh, s.axle_height - h0[1]),
+                &s.wheel,
+                &s.tyre,
+            );
+            add_wheel(
+                &mut b,
+                "sr",
+                "sower",
+                at(s.wheel_x - h0[0], -sh, s.axle_height - h0[1]),
+                &s.wheel,
+                &s.tyre,
+            );
+            if !side_force {
+                b.constraint(PointVelocity::knife_edge(
+                    "sower_axle",
+                    "sower",
+                    Vec3::new(s.wheel_x - h0[0], 0.0, -h0[1]),
+                    Vec3::y(),
+                ));
+            }
+            let n = s.opener_groups.max(1);
+            let points = (0..n)
+                .map(|k| {
+                    let y = s.width * ((k as f64 + 0.5) / n as f64 - 0.5);
+                    Vec3::new(s.opener_x - h0[0], y, -s.soil.depth - h0[1])
+                })
+                .collect();
+            let element = OpenerSoil::new("soil", "sower", points, s.soil, Arc::clone(&terrain));
+            b.force(element.clone());
+            soil = Some(element);
+        }
+        // Drive: feed-forward of the static traction need.
+        let g = 9.81;
+        let sower_mass = config
+            .sower
+            .as_ref()
+            .map_or(0.0, |s| s.frame.mass + 2.0 * s.wheel.mass);
+        let rr = rolling_coefficient(&t.tyre);
+        let draft = config.sower.as_ref().map_or(0.0, |s| s.soil.draft);
+        let need = rr * (t.total_mass() + sower_mass) * g + draft;
+        let governor = SpeedGovernor::new(
+            "governor",
+            "front",
+            TRACTOR_WHEELS.iter().map(|w| format!("spin_{w}")).collect(),
+            config.speed,
+            t.governor_gain,
+            need * t.axle_height,
+            t.max_wheel_torque,
+        );
+        b.force(governor.clone());
+        let model = b.build()?;
+        let id = |n: &str| model.body_id(n).expect("built above");
+        let mut wheels: Vec<BodyId> = TRACTOR_WHEELS.iter().map(|w| id(w)).collect();
+        if config.sower.is_some() {
+            wheels.extend(SOWER_WHEELS.iter().map(|w| id(w)));
+        }
+        // The copies kept for the output are bound to the same model (they bound once there).
+        let bind = |e: &mut dyn appell::ForceElement| {
+            e.bind(&model)
+                .map_err(|missing| ModelError::UnknownReference {
+                    owner: e.name().to_string(),
+                    missing,
+                })
+        };
+        let mut tyres = tyres;
+        for ty in &mut tyres {
+            bind(ty)?;
+        }
+        let mut soil = soil;
+        if let Some(s) = &mut soil {
+            bind(s)?;
+        }
+        let mut governor = governor;
+        bind(&mut governor)?;
+        Ok(Self {
+            front: id("front"),
+            rear: id("rear"),
+            sower: model.body_id("sower"),
+            wheels,
+            tyres,
+            soil,
+            governor,
+            config: config.clone(),
+            model,
+        })
+    }
+
+    /// The initial state: the design geometry standing on the terrain under the tractor
+    /// (height of the ground averaged under the four tractor wheels added to every $z$), at
+    /// the articulation angle, moving forward at the working speed with the wheels spinning at
+    /// $v / r$ (design radius). The pseudo-velocities follow the model's partition at this
+    /// configuration.
+    pub fn initial_state(&self, terrain: &dyn HeightField) -> Result<State, appell::DynamicsError> {
+        let t = &self.config.tractor;
+        let model = &self.model;
+        let half = t.track / 2.0;
+        let ground = [
+            terrain.h(t.front_axle, half),
+            terrain.h(t.front_axle, -half),
+            terrain.h(-t.rear_axle, half),
+            terrain.h(-t.rear_axle, -half),
+        ]
+        .iter()
+        .sum::<f64>()
+            / 4.0;
+        let mut q = vec![0.0; model.nq()];
+        let mut u = vec![0.0; model.nu()];
+        let set_q =
+            |q: &mut [f64], name: &str, v: f64| q[model.q_index(name).expect("coordinate")] = v;
+        set_q(&mut q, "front.x", t.front.com[0]);
+        set_q(&mut q, "front.z", t.front.com[1] + ground);
+        set_q(&mut q, "psi", t.articulation_angle);
+        let v = self.config.speed;
+        u[model.u_index("front.vx").expect("velocity")] = v;
+        let spin_rate = v / t.axle_height;
+        for w in TRACTOR_WHEELS {
+            u[model.u_index(&format!("spin_{w}")).expect("velocity")] = spin_rate;
+        }
+        if let Some(s) = &self.config.sower {
+            let rate = v / s.axle_height;
+            for w in SOWER_WHEELS {
+                u[model.u_index(&format!("spin_{w}")).expect("velocity")] = rate;
+            }
+        }
+        let mut ws = appell::Workspace::new(model);
+        appell::reduced::choose_partition(model, &mut ws, 0.0, &q)?;
+        let mut vv = vec![0.0; model.nv()];
+        appell::reduced::pseudo_from_velocities(&ws, &u, &mut vv);
+        Ok(State { t: 0.0, q, v: vv })
+    }
+
+    /// Bodies of the tractor (front, rear, four wheels) for its combined centre of mass.
+    pub fn tractor_bodies(&self) -> Vec<BodyId> {
+        let mut v = vec![self.front, self.rear];
+        v.extend(&self.wheels[..4]);
+        v
+    }
+}
+
+fn rolling_coefficient(t: &crate::tyre::TyreParams) -> f64 {
+    match t.rolling {
+        crate::tyre::RollingResistance::Constant { mu } => mu,
+        crate::tyre::RollingResistance::Smooth { mu0, .. } => mu0,
+        crate::tyre::RollingResistance::Pressure { a, .. } => a,
+    }
+}

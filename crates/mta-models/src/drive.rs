@@ -1,0 +1,104 @@
+//! The drive: a speed governor that keeps the assembly at its working speed through the
+//! wheel torques $M_k$, with the reaction on the half-frames.
+//!
+//! $$M_{total} = M_{ff} + K_p\,(v^* - v_x),\qquad M_k = M_{total}/n_{driven},$$
+//! where $v_x$ is the forward speed of the reference body's origin along its own $x$ axis
+//! and $M_{ff}$ a feed-forward torque (the static traction need times the wheel radius). The
+//! torque acts on each driven spin joint, so the joint-space force pushes the wheel forward
+//! and its carrier backward.
+
+use appell::constraint::{UnknownReference, resolve_body};
+use appell::{BodyId, ForceElement, ForceFault, Model, Workspace};
+
+/// A proportional speed governor with feed-forward.
+#[derive(Clone, Debug)]
+pub struct SpeedGovernor {
+    name: String,
+    reference: String,
+    reference_id: Option<BodyId>,
+    joints: Vec<String>,
+    columns: Vec<usize>,
+    target: f64,
+    gain: f64,
+    feed_forward: f64,
+    max_torque: f64,
+}
+
+impl SpeedGovernor {
+    /// Governs `reference`'s forward speed to `target` (m/s) with gain `gain` (N m per m/s,
+    /// total) and feed-forward `feed_forward` (N m, total), sharing the torque equally over
+    /// the spin joints `joints`, each limited to `max_torque`.
+    pub fn new(
+        name: impl Into<String>,
+        reference: impl Into<String>,
+        joints: Vec<String>,
+        target: f64,
+        gain: f64,
+        feed_forward: f64,
+        max_torque: f64,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            reference: reference.into(),
+            reference_id: None,
+            joints,
+            columns: Vec::new(),
+            target,
+            gain,
+            feed_forward,
+            max_torque,
+        }
+    }
+    /// Torque per driven wheel at forward speed `vx`.
+    pub fn torque(&self, vx: f64) -> f64 {
+        let total = self.feed_forward + self.gain * (self.target - vx);
+        (total / self.joints.len().max(1) as f64).clamp(-self.max_torque, self.max_torque)
+    }
+    /// Forward speed of the reference body on the current kinematics.
+    pub fn forward_speed(&self, ws: &Workspace) -> f64 {
+        let b = self.reference_id.expect("bound");
+        let pose = ws.pose(b);
+        ws.point_velocity(b, &pose.translation)
+            .dot(&pose.rotation.column(0).into_owned())
+    }
+}
+
+impl ForceElement for SpeedGovernor {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
+        self.reference_id = Some(resolve_body(model, &self.reference)?);
+        self.columns.clear();
+        for j in &self.joints {
+            let joint =
+                model
+                    .joint(j)
+                    .filter(|jt| jt.nu() == 1)
+                    .ok_or_else(|| UnknownReference {
+                        kind: appell::ElementKind::Joint,
+                        name: j.clone(),
+                    })?;
+            self.columns.push(joint.u_index);
+        }
+        Ok(())
+    }
+    fn apply(
+        &self,
+        _m: &Model,
+        ws: &mut Workspace,
+        _t: f64,
+        _q: &[f64],
+        _u: &[f64],
+        tau: &mut [f64],
+    ) -> Result<(), ForceFault> {
+        let m = self.torque(self.forward_speed(ws));
+        if !m.is_finite() {
+            return Err(ForceFault::NonFinite { value: m });
+        }
+        for &k in &self.columns {
+            tau[k] += m;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,146 @@
+//! The soil's reaction on the sower's working bodies (openers).
+//!
+//! Each opener group is a point $O$ of the sower frame that works at depth
+//! $d = h(O_x, O_y) - O_z$ below the surface. The soil pushes it up with a spring-damper on
+//! the depth and drags it back with a draft proportional to the depth:
+//! $$P_z = \max\big(0,\ k_s d + c_s \dot d\big),\qquad P_x = -P_{x0}\,\frac{\max(d, 0)}{d_0}\tanh(v_x/v_s),$$
+//! both zero when the opener is out of the soil ($d \le 0$). The strong damping $c_s$ of the
+//! soil is why the sower vibrates less than the tractor (the paper's Discussion). The paper
+//! applies the resultant $(P_x, P_y, P_z)$ at $(hP_x, hP_y, hP_z)$ from the sower's centre of
+//! mass; here it is split over opener groups across the width so that the soil also resists
+//! roll.
+
+use std::sync::Arc;
+
+use appell::constraint::{UnknownReference, resolve_body};
+use appell::{BodyId, ForceElement, ForceFault, Model, Vec3, Workspace};
+
+use crate::terrain::HeightField;
+
+/// Parameters of the soil reaction on the openers.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoilParams {
+    /// Nominal working depth $d_0$, m.
+    pub depth: f64,
+    /// Vertical soil stiffness on all openers together $k_s$, N/m.
+    pub stiffness: f64,
+    /// Vertical soil damping on all openers together $c_s$, N s/m.
+    pub damping: f64,
+    /// Draft at the nominal depth, all openers together $P_{x0}$, N.
+    pub draft: f64,
+    /// Speed scale of the draft's onset $v_s$, m/s.
+    pub draft_speed: f64,
+}
+
+/// The soil force element on a set of opener points of one body.
+#[derive(Clone, Debug)]
+pub struct OpenerSoil {
+    name: String,
+    body: String,
+    body_id: Option<BodyId>,
+    points: Vec<Vec3>,
+    params: SoilParams,
+    terrain: Arc<dyn HeightField>,
+}
+
+/// Depth and forces at one opener point.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct OpenerState {
+    /// Working depth, m (negative when out of the soil).
+    pub depth: f64,
+    /// Vertical reaction, N.
+    pub fz: f64,
+    /// Draft (negative: backwards), N.
+    pub fx: f64,
+}
+
+impl OpenerSoil {
+    /// Soil on the opener points `points` (body axes) of `body`, the parameters shared
+    /// equally among the points.
+    pub fn new(
+        name: impl Into<String>,
+        body: impl Into<String>,
+        points: Vec<Vec3>,
+        params: SoilParams,
+        terrain: Arc<dyn HeightField>,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            body: body.into(),
+            body_id: None,
+            points,
+            params,
+            terrain,
+        }
+    }
+    /// The state of opener `k` on the current kinematics, with its world position.
+    pub fn opener(&self, ws: &Workspace, k: usize) -> (OpenerState, Vec3, Vec3) {
+        let b = self.body_id.expect("bound");
+        let pose = ws.pose(b);
+        let share = 1.0 / self.points.len() as f64;
+        let o = pose.act_point(&self.points[k]);
+        let (h, (gx, gy)) = self.terrain.h_and_gradient(o.x, o.y);
+        let v = ws.point_velocity(b, &o);
+        let depth = h - o.z;
+        let ddot = gx * v.x + gy * v.y - v.z;
+        let fwd = pose.rotation.column(0).into_owned();
+        let fwd_h = Vec3::new(fwd.x, fwd.y, 0.0).normalize();
+        if depth <= 0.0 {
+            return (
+                OpenerState {
+                    depth,
+                    fz: 0.0,
+                    fx: 0.0,
+                },
+                o,
+                fwd_h,
+            );
+        }
+        let p = &self.params;
+        let fz = (share * (p.stiffness * depth + p.damping * ddot)).max(0.0);
+        let vx = v.dot(&fwd_h);
+        let fx = -share * p.draft * depth / p.depth * (vx / p.draft_speed).tanh();
+        (OpenerState { depth, fz, fx }, o, fwd_h)
+    }
+    /// Number of opener points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+    /// Whether there are no opener points.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+}
+
+impl ForceElement for OpenerSoil {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
+        self.body_id = Some(resolve_body(model, &self.body)?);
+        Ok(())
+    }
+    fn apply(
+        &self,
+        _m: &Model,
+        ws: &mut Workspace,
+        _t: f64,
+        _q: &[f64],
+        _u: &[f64],
+        _tau: &mut [f64],
+    ) -> Result<(), ForceFault> {
+        let b = self.body_id.expect("bound");
+        for k in 0..self.points.len() {
+            let (s, o, fwd) = self.opener(ws, k);
+            if s.depth > 0.0 {
+                let f = Vec3::z() * s.fz + fwd * s.fx;
+                if !f.iter().all(|x| x.is_finite()) {
+                    return Err(ForceFault::NonFinite { value: f.norm() });
+                }
+                ws.apply_force(b, &o, &f);
+            }
+        }
+        Ok(())
+    }
+}

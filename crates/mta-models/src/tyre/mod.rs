@@ -1,0 +1,284 @@
+//! The wheel and its tyre (the paper's Fig. 3, eqs. (1)-(6)) as an `appell` force element.
+//!
+//! A wheel is a body on a spin joint (revolute about its lateral axis $a$) of a carrier (a
+//! half-frame or the sower frame). Each evaluation the tyre finds, under the wheel centre
+//! $C$, the ground height $h$ and normal $n$ of the terrain; with $d = (C_z - h)\,n_z$ the
+//! distance of the centre from the ground's tangent plane:
+//!
+//! * radial deflection $\Delta r = r_k - d$ and dynamic radius $r_d = r_k - \max(\Delta r, 0)$ (5);
+//! * normal force $F_z = \max(0,\ C_w \Delta r + k_w \dot{\Delta r})$ for $\Delta r > 0$, else 0:
+//!   the tyre never pulls the wheel down and lifts off;
+//! * longitudinal slip (skid) $\kappa = (\omega r_d - v_x)/\max(|\omega r_d|, |v_x|, v_\epsilon)$,
+//!   equal to $\delta = 1 - v_x/(\omega r_d)$ when driving, so that steady rolling gives
+//!   $\omega = v_x / (r_d (1 - \delta))$;
+//! * traction $P_k(\kappa)$ from the inverted skid polynomial (6) or the Magic Formula;
+//! * rolling resistance $P_f$ (2)-(4), zero when $F_z \le 0$;
+//! * side force: none when the axle carries a no-side-slip constraint, else the Magic Formula
+//!   on the slip angle $\alpha = \arctan(v_y/|v_x|)$;
+//! * friction circle: $(P_k, F_y)$ scaled down to $\mu F_z$ when it exceeds it.
+//!
+//! The ground force $F_z n + P_k e_x + F_y e_y$ acts at the contact point $C - d\,n$ and the
+//! rolling resistance as the moment $-P_f r_d$ about the spin axis (the forward shift of the
+//! contact pressure), so the spin equation is $J_k \dot\omega = M_k - r_d (P_k + P_f)$,
+//! eq. (5), with the drive torque $M_k$ applied on the spin joint by the
+//! [`drive`](crate::drive) governor.
+
+pub mod magic;
+pub mod rolling;
+pub mod skid;
+
+use std::sync::Arc;
+
+use appell::constraint::{UnknownReference, resolve_body};
+use appell::{BodyId, ForceElement, ForceFault, Model, Vec3, Workspace};
+
+pub use magic::MagicFormula;
+pub use rolling::RollingResistance;
+pub use skid::{SkidError, SkidPolynomial};
+
+use crate::terrain::HeightField;
+
+/// How the tyre makes its longitudinal force.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Traction {
+    /// The inverted skid polynomial of eq. (6).
+    Skid(SkidPolynomial),
+    /// Pacejka's Magic Formula on the slip ratio.
+    MagicFormula(MagicFormula),
+}
+
+/// Parameters of one tyre.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TyreParams {
+    /// Free (unloaded) radius $r_k$, m.
+    pub free_radius: f64,
+    /// Radial stiffness $C_w$, N/m.
+    pub stiffness: f64,
+    /// Radial damping $k_w$, N s/m.
+    pub damping: f64,
+    /// Rolling resistance.
+    pub rolling: RollingResistance,
+    /// Longitudinal force model.
+    pub traction: Traction,
+    /// Lateral Magic Formula (used when the axle has no side-slip constraint).
+    pub lateral: MagicFormula,
+    /// Adhesion limit $\mu$ of the friction circle.
+    pub adhesion: f64,
+    /// Speed below which the slip ratio is regularised, m/s.
+    pub slip_speed: f64,
+}
+
+impl TyreParams {
+    /// Checks every value; names the first bad one.
+    pub fn validate(&self) -> Result<(), &'static str> {
+        let pos = |x: f64| x.is_finite() && x > 0.0;
+        if !pos(self.free_radius) {
+            return Err("free_radius");
+        }
+        if !pos(self.stiffness) {
+            return Err("stiffness");
+        }
+        if !(self.damping.is_finite() && self.damping >= 0.0) {
+            return Err("damping");
+        }
+        if !self.rolling.is_valid() {
+            return Err("rolling");
+        }
+        match &self.traction {
+            Traction::Skid(s) => s.check().map_err(|_| "traction")?,
+            Traction::MagicFormula(m) => {
+                if ![m.b, m.c, m.mu, m.e].iter().all(|x| x.is_finite()) {
+                    return Err("traction");
+                }
+            }
+        }
+        if !pos(self.adhesion) {
+            return Err("adhesion");
+        }
+        if !pos(self.slip_speed) {
+            return Err("slip_speed");
+        }
+        Ok(())
+    }
+}
+
+/// What a tyre sees and produces at one instant.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct TyreState {
+    /// Spin rate of the wheel relative to its carrier (joint rate), rad/s.
+    pub omega: f64,
+    /// Dynamic radius $r_d$, m.
+    pub rd: f64,
+    /// Normal force $F_z$, N.
+    pub fz: f64,
+    /// Net longitudinal force of the wheel on its axle in steady rolling: traction $P_k$
+    /// less the rolling resistance $P_f$, N.
+    pub fx: f64,
+    /// Lateral force on the wheel, N.
+    pub fy: f64,
+    /// Longitudinal slip ratio κ.
+    pub slip: f64,
+    /// Rolling resistance (signed, along the travel), N.
+    pub rolling: f64,
+    /// Contact point (world).
+    pub contact: Vec3,
+    /// Ground normal, forward and lateral unit vectors (world).
+    pub axes: [Vec3; 3],
+    /// Forward speed of the wheel centre, m/s.
+    pub vx: f64,
+}
+
+/// A tyre force element on one wheel body.
+#[derive(Clone, Debug)]
+pub struct Tyre {
+    name: String,
+    wheel: String,
+    spin_joint: String,
+    wheel_id: Option<BodyId>,
+    spin_u: Option<usize>,
+    params: TyreParams,
+    side_force: bool,
+    terrain: Arc<dyn HeightField>,
+}
+
+impl Tyre {
+    /// A tyre on `wheel` (spin joint `spin_joint`, spin axis = the wheel body's y axis, body
+    /// frame at the wheel centre) rolling on `terrain`. With `side_force` false the lateral
+    /// force is left to a no-side-slip constraint.
+    pub fn new(
+        name: impl Into<String>,
+        wheel: impl Into<String>,
+        spin_joint: impl Into<String>,
+        params: TyreParams,
+        side_force: bool,
+        terrain: Arc<dyn HeightField>,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            wheel: wheel.into(),
+            spin_joint: spin_joint.into(),
+            wheel_id: None,
+            spin_u: None,
+            params,
+            side_force,
+            terrain,
+        }
+    }
+    /// The parameters.
+    pub fn params(&self) -> &TyreParams {
+        &self.params
+    }
+    /// The wheel's name.
+    pub fn wheel_name(&self) -> &str {
+        &self.wheel
+    }
+
+    /// Contact geometry and forces on the current kinematics (positions and velocities).
+    pub fn state(&self, ws: &Workspace, u: &[f64]) -> TyreState {
+        let body = self.wheel_id.expect("bound");
+        let p = &self.params;
+        let pose = ws.pose(body);
+        let c = pose.translation;
+        let axis = pose.rotation.column(1).into_owned();
+        let (h, (gx, gy)) = self.terrain.h_and_gradient(c.x, c.y);
+        let n = Vec3::new(-gx, -gy, 1.0).normalize();
+        let ex = axis.cross(&n).normalize();
+        let ey = n.cross(&ex);
+        let d = (c.z - h) * n.z;
+        let contact = c - n * d;
+        let vc = ws.point_velocity(body, &c);
+        let omega_rel = u[self.spin_u.expect("bound")];
+        let w = ws.angular_velocity_world(body).dot(&axis);
+        let deflection = p.free_radius - d;
+        let ddot = (vc.z - gx * vc.x - gy * vc.y) * n.z;
+        let vx = vc.dot(&ex);
+        let vy = vc.dot(&ey);
+        let rd = p.free_radius - deflection.max(0.0);
+        let vr = w * rd;
+        let slip = (vr - vx) / vr.abs().max(vx.abs()).max(p.slip_speed);
+        let mut state = TyreState {
+            omega: omega_rel,
+            rd,
+            slip,
+            contact,
+            axes: [n, ex, ey],
+            vx,
+            ..Default::default()
+        };
+        if deflection <= 0.0 {
+            return state;
+        }
+        let fz = (p.stiffness * deflection - p.damping * ddot).max(0.0);
+        if fz <= 0.0 {
+            return state;
+        }
+        let mut pk = match &p.traction {
+            Traction::Skid(s) => s.force(slip, fz),
+            Traction::MagicFormula(m) => m.force(slip, fz),
+        };
+        let mut fy = if self.side_force {
+            -p.lateral.force(vy.atan2(vx.abs().max(p.slip_speed)), fz)
+        } else {
+            0.0
+        };
+        let limit = p.adhesion * fz;
+        let total = (pk * pk + fy * fy).sqrt();
+        if total > limit {
+            pk *= limit / total;
+            fy *= limit / total;
+        }
+        let pf = p.rolling.force(fz, vx);
+        state.fz = fz;
+        state.fx = pk + pf;
+        state.fy = fy;
+        state.rolling = pf;
+        state
+    }
+}
+
+impl ForceElement for Tyre {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
+        self.wheel_id = Some(resolve_body(model, &self.wheel)?);
+        let j = model
+            .joint(&self.spin_joint)
+            .filter(|j| j.nu() == 1)
+            .ok_or_else(|| UnknownReference {
+                kind: appell::ElementKind::Joint,
+                name: self.spin_joint.clone(),
+            })?;
+        self.spin_u = Some(j.u_index);
+        Ok(())
+    }
+    fn apply(
+        &self,
+        _m: &Model,
+        ws: &mut Workspace,
+        _t: f64,
+        _q: &[f64],
+        u: &[f64],
+        _tau: &mut [f64],
+    ) -> Result<(), ForceFault> {
+        let s = self.state(ws, u);
+        if s.fz == 0.0 {
+            return Ok(());
+        }
+        let [n, ex, ey] = s.axes;
+        let body = self.wheel_id.expect("bound");
+        // Traction and side force at the contact; rolling resistance as the moment of the
+        // forward-shifted pressure, opposing the spin (eq. (5): J w' = M - r_d (P_k + P_f)).
+        let f = n * s.fz + ex * (s.fx - s.rolling) + ey * s.fy;
+        let axis = ws.pose(body).rotation.column(1).into_owned();
+        let torque = axis * (s.rolling * s.rd);
+        if !f.iter().chain(torque.iter()).all(|x| x.is_finite()) {
+            return Err(ForceFault::NonFinite { value: f.norm() });
+        }
+        ws.apply_force(body, &s.contact, &f);
+        ws.apply_torque(body, &torque);
+        Ok(())
+    }
+}

@@ -1,0 +1,178 @@
+//! The skid polynomial of the paper's eq. (6) and its inverse.
+//!
+//! The paper (from its ref. [18]) gives the skid (slip) of a driven wheel as a polynomial of
+//! the tangential traction force,
+//! $$\delta(P) = a_4 P^4 + a_3 P^3 + a_2 P^2 + a_1 P,$$
+//! but its printed coefficients are garbled ("0.5^-17", "0.25^-12", a missing $a_2$,
+//! "0.5^-4") and, read literally with any power of ten, give a negative or non-monotone
+//! skid on the working range. We read the exponents as powers of ten with the force in
+//! newtons per wheel, keep $a_4 = 0.5\cdot10^{-17}$ and $a_3 = 0.25\cdot10^{-12}$ with a
+//! positive sign, take $a_2 = 0$ and $a_1 = 1.0\cdot 10^{-5}$ (the printed "0.5^-4" would give
+//! 20 % skid at the tractor's working thrust of about 4 kN per wheel, against the "few %"
+//! implied by the paper's wheel speeds). Then $\delta(4\,\mathrm{kN}) = 5.7\,\%$ and
+//! $\delta = 15\,\%$ at $P = 6.6$ kN. All four are parameters; [`SkidPolynomial::check`]
+//! verifies monotonicity on the working range and [`SkidPolynomial::force`] inverts it.
+
+/// Skid as a polynomial of the traction force, $\delta(P) = \sum_{k=1}^4 a_k P^k$ (P in N).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SkidPolynomial {
+    /// $a_1$, 1/N.
+    pub a1: f64,
+    /// $a_2$, 1/N².
+    pub a2: f64,
+    /// $a_3$, 1/N³.
+    pub a3: f64,
+    /// $a_4$, 1/N⁴.
+    pub a4: f64,
+    /// Upper end of the working range of skid (0.15: the paper's 0-15 %).
+    pub max_skid: f64,
+    /// Wheel load at which the polynomial holds, N; the force scales with the actual load.
+    pub reference_load: f64,
+}
+
+impl Default for SkidPolynomial {
+    fn default() -> Self {
+        Self {
+            a1: 1.0e-5,
+            a2: 0.0,
+            a3: 0.25e-12,
+            a4: 0.5e-17,
+            max_skid: 0.15,
+            reference_load: 21_000.0,
+        }
+    }
+}
+
+/// Why a skid polynomial is unusable.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SkidError {
+    /// A coefficient is not finite, or the range or load is not positive.
+    #[error("skid polynomial: non-finite coefficient or non-positive range/load")]
+    Invalid,
+    /// $d\delta/dP \le 0$ somewhere before the skid reaches `max_skid`.
+    #[error("skid polynomial is not increasing at P = {force} N (skid {skid})")]
+    NotMonotone {
+        /// Force where the slope is not positive.
+        force: f64,
+        /// Skid there.
+        skid: f64,
+    },
+}
+
+impl SkidPolynomial {
+    /// Skid $\delta(P)$.
+    #[inline]
+    pub fn skid(&self, p: f64) -> f64 {
+        p * (self.a1 + p * (self.a2 + p * (self.a3 + p * self.a4)))
+    }
+    /// Slope $d\delta/dP$.
+    #[inline]
+    pub fn slope(&self, p: f64) -> f64 {
+        self.a1 + p * (2.0 * self.a2 + p * (3.0 * self.a3 + p * 4.0 * self.a4))
+    }
+    /// The force at which the skid reaches `max_skid` (after [`check`](Self::check)).
+    pub fn max_force(&self) -> f64 {
+        self.invert(self.max_skid)
+    }
+    /// Checks that the polynomial increases from $\delta(0) = 0$ to `max_skid` (scanning the
+    /// slope on a fine grid up to the force where $\delta$ = `max_skid`).
+    pub fn check(&self) -> Result<(), SkidError> {
+        let ok = [self.a1, self.a2, self.a3, self.a4]
+            .iter()
+            .all(|a| a.is_finite())
+            && self.max_skid > 0.0
+            && self.max_skid.is_finite()
+            && self.reference_load > 0.0
+            && self.reference_load.is_finite();
+        if !ok {
+            return Err(SkidError::Invalid);
+        }
+        let mut p = 0.0;
+        let dp = 1.0;
+        while self.skid(p) < self.max_skid {
+            if self.slope(p) <= 0.0 {
+                return Err(SkidError::NotMonotone {
+                    force: p,
+                    skid: self.skid(p),
+                });
+            }
+            p += dp;
+            if p > 1e8 {
+                return Err(SkidError::Invalid);
+            }
+        }
+        Ok(())
+    }
+    /// Inverse $P(\delta)$ for $0 \le \delta \le$ `max_skid` by safeguarded Newton iteration
+    /// (monotone polynomial: bracketed in $[0, P_{max}]$), to 1e-12 relative.
+    pub fn invert(&self, delta: f64) -> f64 {
+        if delta <= 0.0 {
+            return 0.0;
+        }
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        while self.skid(hi) < delta && hi < 1e9 {
+            hi *= 2.0;
+        }
+        let mut p = (delta / self.a1.max(1e-30)).clamp(lo, hi);
+        for _ in 0..60 {
+            let f = self.skid(p) - delta;
+            if f > 0.0 {
+                hi = p;
+            } else {
+                lo = p;
+            }
+            let s = self.slope(p);
+            let mut next = p - f / s;
+            if !(next > lo && next < hi) || !next.is_finite() {
+                next = 0.5 * (lo + hi);
+            }
+            if (next - p).abs() <= 1e-12 * p.abs().max(1.0) {
+                return next;
+            }
+            p = next;
+        }
+        p
+    }
+    /// Traction force for a skid (slip ratio) $\kappa$ and wheel load $F_z$: the inverse at the
+    /// reference load scaled by $F_z / F_{z0}$, odd in $\kappa$, held at its value at
+    /// `max_skid` beyond the working range.
+    pub fn force(&self, kappa: f64, load: f64) -> f64 {
+        let d = kappa.abs().min(self.max_skid);
+        kappa.signum() * self.invert(d) * load / self.reference_load
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_reading_is_monotone_and_inverts() {
+        let s = SkidPolynomial::default();
+        s.check().unwrap();
+        for &p in &[10.0, 500.0, 4000.0, 6000.0] {
+            let d = s.skid(p);
+            assert!((s.invert(d) - p).abs() < 1e-7 * p, "p {p}");
+        }
+        assert!((s.skid(4000.0) - 0.0573).abs() < 1e-3);
+        assert!(s.max_force() > 6000.0 && s.max_force() < 7000.0);
+    }
+
+    #[test]
+    fn non_monotone_reading_is_rejected() {
+        // The literal printed signs: +a4, -a3, a2 = 1 missing scale, -a1.
+        let s = SkidPolynomial {
+            a1: -0.5e-4,
+            a2: 0.0,
+            a3: -0.25e-12,
+            a4: 0.5e-17,
+            ..Default::default()
+        };
+        assert!(matches!(
+            s.check(),
+            Err(SkidError::NotMonotone { .. }) | Err(SkidError::Invalid)
+        ));
+    }
+}
