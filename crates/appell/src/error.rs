@@ -233,13 +233,15 @@ pub enum DynamicsError {
     /// consistent right-hand sides.
     #[error("redundant constraints: {}", .constraints.join(", "))]
     RedundantConstraints {
-        /// Names of the constraints whose rows could not be pivoted.
+        /// Names of the constraints whose rows are linearly dependent (each row that could
+        /// not be pivoted and the rows it is a combination of), in model order.
         constraints: Vec<String>,
     },
     /// Constraint rows are linearly dependent with contradicting right-hand sides.
     #[error("conflicting constraints: {}", .constraints.join(", "))]
     ConflictingConstraints {
-        /// Names of the constraints whose rows could not be pivoted.
+        /// Names of the constraints whose rows are linearly dependent (each row that could
+        /// not be pivoted and the rows it is a combination of), in model order.
         constraints: Vec<String>,
     },
     /// The chosen independent velocities leave a singular dependent block $A_d$.

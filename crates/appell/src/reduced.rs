@@ -186,14 +186,7 @@ impl Reduced {
             if best <= RANK_TOL * scale {
                 let bscale = self.b.iter().fold(0.0f64, |s, x| s.max(x.abs())).max(1.0);
                 let conflicting = (k..m).any(|r| self.work_b[self.rows[r]].abs() > 1e-9 * bscale);
-                let mut names: Vec<String> = (k..m)
-                    .map(|r| {
-                        model.constraints()[self.row_owner[self.rows[r]]]
-                            .name()
-                            .to_string()
-                    })
-                    .collect();
-                names.dedup();
+                let names = self.dependency_names(model, k);
                 return Err(if conflicting {
                     DynamicsError::ConflictingConstraints { constraints: names }
                 } else {
@@ -218,6 +211,48 @@ impl Reduced {
             }
         }
         Ok(if m == 0 { 1.0 } else { min_pivot / scale })
+    }
+
+    /// Error path of [`best_partition`](Self::best_partition), after `k` pivots: the names
+    /// of the constraints whose rows take part in the linear dependencies, i.e. each
+    /// unpivoted row together with the pivoted rows it is a combination of. Replays the
+    /// elimination on $A$ while tracking the row combinations (allocates; errors only).
+    fn dependency_names(&self, model: &Model, k: usize) -> Vec<String> {
+        let (m, nu) = (self.m, self.a.ncols());
+        let mut w = self.a.clone();
+        let mut comb = DMatrix::<f64>::identity(m, m);
+        for i in 0..k {
+            let (prow, pcol) = (self.rows[i], self.cols[i]);
+            let p = w[(prow, pcol)];
+            for &row in &self.rows[i + 1..m] {
+                let f = w[(row, pcol)] / p;
+                if f != 0.0 {
+                    for c in 0..nu {
+                        w[(row, c)] -= f * w[(prow, c)];
+                    }
+                    for c in 0..m {
+                        comb[(row, c)] -= f * comb[(prow, c)];
+                    }
+                }
+            }
+        }
+        let mut involved = vec![false; m];
+        for &row in &self.rows[k..m] {
+            let big = (0..m).fold(0.0f64, |s, c| s.max(comb[(row, c)].abs()));
+            for (c, flag) in involved.iter_mut().enumerate() {
+                if comb[(row, c)].abs() > 1e-8 * big {
+                    *flag = true;
+                }
+            }
+        }
+        let mut names: Vec<String> = Vec::new();
+        for (r, _) in involved.iter().enumerate().filter(|(_, f)| **f) {
+            let name = model.constraints()[self.row_owner[r]].name();
+            if !names.iter().any(|n| n == name) {
+                names.push(name.to_string());
+            }
+        }
+        names
     }
 
     fn set_from_cols(&mut self) {
@@ -275,8 +310,8 @@ impl Reduced {
     /// Solves $A_d x = y$ in place (y of length m).
     fn solve(lu: &DMatrix<f64>, piv: &[usize], y: &mut [f64]) {
         let m = piv.len();
-        for k in 0..m {
-            y.swap(k, piv[k]);
+        for (k, &p) in piv.iter().enumerate() {
+            y.swap(k, p);
         }
         for i in 0..m {
             let mut s = y[i];
