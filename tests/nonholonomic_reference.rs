@@ -612,3 +612,59 @@ fn example_binaries_reproduce_shared_references() {
     }
     eprintln!("example binaries checked: {checked} of 3");
 }
+
+/// The hand-worked sleigh of `docs/theory.md`: at heading θ the knife-edge row is
+/// $A = (-\sin\theta, \cos\theta, -a)$, pivoting makes ẏ dependent ($|\cos\theta| > a$),
+/// $G = [1, 0; \tan\theta, a/\cos\theta; 0, 1]$, $g = 0$, $\gamma = \dot\theta u_1$,
+/// $w = (0, \gamma/\cos\theta, 0)$, $\tilde M = [m/c^2, m a t/c; m a t/c, I + m a^2/c^2]$ and
+/// $\tilde F = -(m\gamma/c)(t, a/c)$ ($c = \cos\theta$, $t = \tan\theta$).
+#[test]
+fn sleigh_matches_the_worked_example_of_the_theory_doc() {
+    let (m, izz, a) = (1.5, 0.2, 0.3);
+    let system = classic::chaplygin_sleigh(m, izz, a).expect("model");
+    let model = &system.model;
+    let (th, xd, thd) = (0.4f64, 0.8, 1.3);
+    let q = [0.3, -0.1, th];
+    let mut ws = Workspace::new(model);
+    choose_partition(model, &mut ws, 0.0, &q).expect("partition");
+    appell::reduced::reduced_dynamics(model, &mut ws, 0.0, &q, &[xd, thd], None)
+        .expect("reduced dynamics");
+    assert_eq!(ws.independent(), [0, 2]);
+    let (c, s, t) = (th.cos(), th.sin(), th.tan());
+    let close = |x: f64, y: f64, what: &str| {
+        assert!(
+            (x - y).abs() <= 1e-13 * y.abs().max(1.0),
+            "{what}: {x} vs {y}"
+        );
+    };
+    let am = ws.constraint_matrix();
+    for (k, x) in [-s, c, -a].iter().enumerate() {
+        close(am[(0, k)], *x, "A");
+    }
+    let g = ws.g();
+    let g_hand = [[1.0, 0.0], [t, a / c], [0.0, 1.0]];
+    for (r, row) in g_hand.iter().enumerate() {
+        for (k, x) in row.iter().enumerate() {
+            close(g[(r, k)], *x, "G");
+        }
+    }
+    assert!(ws.g_vec().iter().all(|x| *x == 0.0), "g = 0");
+    let yd = ws.u_full()[1];
+    let u1 = xd * c + yd * s;
+    let gamma = thd * u1;
+    close(ws.constraint_gamma()[0], gamma, "gamma");
+    close(ws.w()[1], gamma / c, "w");
+    let mr = ws.reduced_mass_matrix();
+    close(mr[(0, 0)], m / (c * c), "M~00");
+    close(mr[(0, 1)], m * a * t / c, "M~01");
+    close(mr[(1, 0)], m * a * t / c, "M~10");
+    close(mr[(1, 1)], izz + m * a * a / (c * c), "M~11");
+    let fr = ws.reduced_force();
+    close(fr[0], -m * gamma / c * t, "F~0");
+    close(fr[1], -m * gamma / c * (a / c), "F~1");
+    // And the body-frame form: u̇1 = a u3², (Izz + m a²) u̇3 = −m a u1 u3.
+    let ud = ws.udot_full();
+    let u1dot = ud[0] * c + ud[1] * s + thd * (-xd * s + yd * c);
+    close(u1dot, a * thd * thd, "u1 rate");
+    close((izz + m * a * a) * ud[2], -m * a * u1 * thd, "u3 rate");
+}
