@@ -112,13 +112,18 @@ impl Debug for TimeFunction {
     }
 }
 
-/// A direction in space: fixed in the world, or fixed in a body (moving with it).
+/// A direction in space: fixed in the world, fixed in a body (moving with it), or a body axis
+/// projected on the horizontal plane.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Direction {
     /// World axes.
     World(Vec3),
     /// The body's own axes (body named by the constraint).
     Body(Vec3),
+    /// A body axis projected on the world's horizontal plane and normalised,
+    /// $n = P R a / |P R a|$ with $P = I - e_z e_z^T$: the ground-plane lateral direction of a
+    /// vehicle axle, unaffected by the body's roll.
+    Horizontal(Vec3),
 }
 
 /// The velocity of a body point along a direction equals $b(t)$:
@@ -163,6 +168,16 @@ impl PointVelocity {
     ) -> Self {
         Self::new(name, body, point, Direction::Body(lateral))
     }
+    /// A vehicle axle's no-side-slip condition: no velocity of `point` along the horizontal
+    /// projection of the body's `lateral` axis ([`Direction::Horizontal`]).
+    pub fn no_side_slip(
+        name: impl Into<String>,
+        body: impl Into<String>,
+        point: Vec3,
+        lateral: Vec3,
+    ) -> Self {
+        Self::new(name, body, point, Direction::Horizontal(lateral))
+    }
     /// Prescribes the velocity $b(t)$ instead of zero.
     pub fn with_value(mut self, value: TimeFunction) -> Self {
         self.value = Some(value);
@@ -175,6 +190,10 @@ impl PointVelocity {
         let n = match &self.direction {
             Direction::World(n) => *n,
             Direction::Body(n) => pose.rotation * n,
+            Direction::Horizontal(n) => {
+                let r = pose.rotation * n;
+                Vec3::new(r.x, r.y, 0.0).normalize()
+            }
         };
         (body, p, n)
     }
@@ -216,6 +235,13 @@ impl Constraint for PointVelocity {
         let ndot = match &self.direction {
             Direction::World(_) => Vec3::zeros(),
             Direction::Body(_) => ws.angular_velocity_world(body).cross(&n),
+            Direction::Horizontal(a) => {
+                let r = ws.pose(body).rotation * a;
+                let rdot = ws.angular_velocity_world(body).cross(&r);
+                let (p, pdot) = (Vec3::new(r.x, r.y, 0.0), Vec3::new(rdot.x, rdot.y, 0.0));
+                let len = p.norm();
+                (pdot - n * n.dot(&pdot)) / len
+            }
         };
         let bdot = self.value.as_ref().map_or(0.0, |f| f.eval(t)[1]);
         gamma[0] = bdot - ndot.dot(&v) - n.dot(&a0);

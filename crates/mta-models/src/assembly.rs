@@ -199,15 +199,18 @@ impl Assembly {
             0.0,
         ));
         if !side_force {
-            b.constraint(PointVelocity::knife_edge(
+            b.constraint(PointVelocity::no_side_slip(
                 "front_axle",
                 "front",
                 Vec3::new(t.front_axle - f0[0], 0.0, -f0[1]),
                 Vec3::y(),
             ));
-            b.constraint(PointVelocity::knife_edge(
+            // The rear axle's condition is stated on the articulation body (the rear half-frame
+            // before its roll about the oscillation pin), so that the two axles' lateral
+            // directions stay parallel at ψ = 0 whatever the half-frames' relative roll.
+            b.constraint(PointVelocity::no_side_slip(
                 "rear_axle",
-                "rear",
+                "articulation",
                 Vec3::new(-t.rear_axle, 0.0, -hinge[1]),
                 Vec3::y(),
             ));
@@ -241,7 +244,7 @@ impl Assembly {
                 &s.tyre,
             );
             if !side_force {
-                b.constraint(PointVelocity::knife_edge(
+                b.constraint(PointVelocity::no_side_slip(
                     "sower_axle",
                     "sower",
                     Vec3::new(s.wheel_x - h0[0], 0.0, -h0[1]),
@@ -276,6 +279,7 @@ impl Assembly {
             t.governor_gain,
             need * t.axle_height,
             t.max_wheel_torque,
+            t.driveline_lock,
         );
         b.force(governor.clone());
         let model = b.build()?;

@@ -3,9 +3,12 @@
 //!
 //! $$M_{total} = M_{ff} + K_p\,(v^* - v_x),\qquad M_k = M_{total}/n_{driven},$$
 //! where $v_x$ is the forward speed of the reference body's origin along its own $x$ axis
-//! and $M_{ff}$ a feed-forward torque (the static traction need times the wheel radius). The
-//! torque acts on each driven spin joint, so the joint-space force pushes the wheel forward
-//! and its carrier backward.
+//! and $M_{ff}$ a feed-forward torque (the static traction need times the wheel radius). Each
+//! driven wheel gets $M_k = M_{total}/n + K_{lock}(\bar\omega - \omega_k)$: the driveline
+//! coupling moves torque from a wheel that spins faster than the mean (e.g. one in the air) to
+//! the others, as a locked 4WD driveline does, without changing the total. The torque acts on
+//! each driven spin joint, so the joint-space force pushes the wheel forward and its carrier
+//! backward.
 
 use appell::constraint::{UnknownReference, resolve_body};
 use appell::{BodyId, ForceElement, ForceFault, Model, Workspace};
@@ -22,12 +25,15 @@ pub struct SpeedGovernor {
     gain: f64,
     feed_forward: f64,
     max_torque: f64,
+    lock: f64,
 }
 
 impl SpeedGovernor {
     /// Governs `reference`'s forward speed to `target` (m/s) with gain `gain` (N m per m/s,
     /// total) and feed-forward `feed_forward` (N m, total), sharing the torque equally over
-    /// the spin joints `joints`, each limited to `max_torque`.
+    /// the spin joints `joints`, each limited to `max_torque`, with the driveline coupling
+    /// `lock` (N m s/rad) pulling each wheel's spin rate towards the mean of the driven wheels.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         name: impl Into<String>,
         reference: impl Into<String>,
@@ -36,6 +42,7 @@ impl SpeedGovernor {
         gain: f64,
         feed_forward: f64,
         max_torque: f64,
+        lock: f64,
     ) -> Self {
         Self {
             name: name.into(),
@@ -47,6 +54,7 @@ impl SpeedGovernor {
             gain,
             feed_forward,
             max_torque,
+            lock,
         }
     }
     /// Torque per driven wheel at forward speed `vx`.
@@ -89,15 +97,17 @@ impl ForceElement for SpeedGovernor {
         ws: &mut Workspace,
         _t: f64,
         _q: &[f64],
-        _u: &[f64],
+        u: &[f64],
         tau: &mut [f64],
     ) -> Result<(), ForceFault> {
         let m = self.torque(self.forward_speed(ws));
         if !m.is_finite() {
             return Err(ForceFault::NonFinite { value: m });
         }
+        let mean =
+            self.columns.iter().map(|&k| u[k]).sum::<f64>() / self.columns.len().max(1) as f64;
         for &k in &self.columns {
-            tau[k] += m;
+            tau[k] += m + self.lock * (mean - u[k]);
         }
         Ok(())
     }

@@ -80,6 +80,9 @@ pub struct TractorParams {
     pub governor_gain: f64,
     /// Largest drive torque per wheel, N m.
     pub max_wheel_torque: f64,
+    /// Coupling of the driven wheels' spin rates through the driveline, N m s/rad: a wheel
+    /// spinning faster than the mean gets less torque (a locked 4WD driveline's effect).
+    pub driveline_lock: f64,
     /// Hitch point $D_{hr}$ on the rear half-frame $(x, z)$, design frame, m.
     pub hitch: [f64; 2],
 }
@@ -217,6 +220,7 @@ impl TractorParams {
             lateral: MagicFormula::lateral_soil(),
             adhesion: 0.6,
             slip_speed: 0.1,
+            patch_length: 0.2,
         };
         let front_mass = 0.6 * 7600.0;
         let rear_mass = 0.4 * 7600.0;
@@ -248,6 +252,7 @@ impl TractorParams {
             lateral: LateralModel::Constraint,
             governor_gain: 4.0e4,
             max_wheel_torque: 2.0e4,
+            driveline_lock: 3.0e4,
             hitch: [-3.0, 0.55],
         }
     }
@@ -269,6 +274,7 @@ impl SowerParams {
             lateral: MagicFormula::lateral_soil(),
             adhesion: 0.6,
             slip_speed: 0.1,
+            patch_length: 0.15,
         };
         let mass = 2500.0;
         Self {
@@ -296,6 +302,7 @@ impl SowerParams {
                 damping: 3.0e4,
                 draft: 7.2e3,
                 draft_speed: 0.2,
+                footprint: 1.0,
             },
         }
     }

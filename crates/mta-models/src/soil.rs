@@ -1,7 +1,9 @@
 //! The soil's reaction on the sower's working bodies (openers).
 //!
 //! Each opener group is a point $O$ of the sower frame that works at depth
-//! $d = h(O_x, O_y) - O_z$ below the surface. The soil pushes it up with a spring-damper on
+//! $d = \bar h(O_x, O_y) - O_z$ below the surface, $\bar h$ the surface height averaged over
+//! the opener's footprint along its travel (the disc and press wheel ride over clods shorter
+//! than that). The soil pushes it up with a spring-damper on
 //! the depth and drags it back with a draft proportional to the depth:
 //! $$P_z = \max\big(0,\ k_s d + c_s \dot d\big),\qquad P_x = -P_{x0}\,\frac{\max(d, 0)}{d_0}\tanh(v_x/v_s),$$
 //! both zero when the opener is out of the soil ($d \le 0$). The strong damping $c_s$ of the
@@ -31,6 +33,9 @@ pub struct SoilParams {
     pub draft: f64,
     /// Speed scale of the draft's onset $v_s$, m/s.
     pub draft_speed: f64,
+    /// Length over which an opener's depth control averages the surface, m (0: the surface
+    /// right at the opener).
+    pub footprint: f64,
 }
 
 /// The soil force element on a set of opener points of one body.
@@ -80,7 +85,16 @@ impl OpenerSoil {
         let pose = ws.pose(b);
         let share = 1.0 / self.points.len() as f64;
         let o = pose.act_point(&self.points[k]);
-        let (h, (gx, gy)) = self.terrain.h_and_gradient(o.x, o.y);
+        // Surface averaged over the opener's footprint along its travel (5 points).
+        let fwd0 = pose.rotation.column(0).into_owned();
+        let (mut h, mut gx, mut gy) = (0.0, 0.0, 0.0);
+        for s in [-1.0, -0.5, 0.0, 0.5, 1.0] {
+            let d = fwd0 * (0.5 * self.params.footprint * s);
+            let (hk, (gxk, gyk)) = self.terrain.h_and_gradient(o.x + d.x, o.y + d.y);
+            h += hk / 5.0;
+            gx += gxk / 5.0;
+            gy += gyk / 5.0;
+        }
         let v = ws.point_velocity(b, &o);
         let depth = h - o.z;
         let ddot = gx * v.x + gy * v.y - v.z;

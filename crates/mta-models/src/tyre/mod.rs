@@ -2,8 +2,10 @@
 //!
 //! A wheel is a body on a spin joint (revolute about its lateral axis $a$) of a carrier (a
 //! half-frame or the sower frame). Each evaluation the tyre finds, under the wheel centre
-//! $C$, the ground height $h$ and normal $n$ of the terrain; with $d = (C_z - h)\,n_z$ the
-//! distance of the centre from the ground's tangent plane:
+//! $C$, the ground height $h$ and normal $n$ of the terrain, averaged over the contact patch
+//! (a moving-average stand-in for the tyre's enveloping of short obstacles; Schmeitz's
+//! tandem-cam model is the refined form); with $d = (C_z - h)\,n_z$ the distance of the
+//! centre from the ground's tangent plane:
 //!
 //! * radial deflection $\Delta r = r_k - d$ and dynamic radius $r_d = r_k - \max(\Delta r, 0)$ (5);
 //! * normal force $F_z = \max(0,\ C_w \Delta r + k_w \dot{\Delta r})$ for $\Delta r > 0$, else 0:
@@ -68,6 +70,9 @@ pub struct TyreParams {
     pub adhesion: f64,
     /// Speed below which the slip ratio is regularised, m/s.
     pub slip_speed: f64,
+    /// Length of the contact patch over which the tyre envelops the surface, m (0: point
+    /// contact).
+    pub patch_length: f64,
 }
 
 impl TyreParams {
@@ -99,6 +104,9 @@ impl TyreParams {
         }
         if !pos(self.slip_speed) {
             return Err("slip_speed");
+        }
+        if !(self.patch_length.is_finite() && self.patch_length >= 0.0) {
+            return Err("patch_length");
         }
         Ok(())
     }
@@ -182,7 +190,7 @@ impl Tyre {
         let pose = ws.pose(body);
         let c = pose.translation;
         let axis = pose.rotation.column(1).into_owned();
-        let (h, (gx, gy)) = self.terrain.h_and_gradient(c.x, c.y);
+        let (h, gx, gy) = self.enveloped_ground(c.x, c.y, &axis);
         let n = Vec3::new(-gx, -gy, 1.0).normalize();
         let ex = axis.cross(&n).normalize();
         let ey = n.cross(&ex);
@@ -235,6 +243,30 @@ impl Tyre {
         state.fy = fy;
         state.rolling = pf;
         state
+    }
+}
+
+impl Tyre {
+    /// Ground height and slopes under the centre, averaged over the contact patch along the
+    /// heading (five points over `patch_length`): the tyre envelops obstacles shorter than its
+    /// patch, so wavelengths below about twice the patch length are strongly attenuated.
+    fn enveloped_ground(&self, x: f64, y: f64, axis: &Vec3) -> (f64, f64, f64) {
+        let half = 0.5 * self.params.patch_length;
+        if half == 0.0 {
+            let (h, (gx, gy)) = self.terrain.h_and_gradient(x, y);
+            return (h, gx, gy);
+        }
+        let heading = Vec3::new(axis.y, -axis.x, 0.0).normalize();
+        let (mut h, mut gx, mut gy) = (0.0, 0.0, 0.0);
+        for s in [-1.0, -0.5, 0.0, 0.5, 1.0] {
+            let (hk, (gxk, gyk)) = self
+                .terrain
+                .h_and_gradient(x + heading.x * half * s, y + heading.y * half * s);
+            h += 0.2 * hk;
+            gx += 0.2 * gxk;
+            gy += 0.2 * gyk;
+        }
+        (h, gx, gy)
     }
 }
 
