@@ -349,7 +349,12 @@ fn check_sample(s: &Sample) -> Result<bool, String> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 2048, max_global_rejects: 1_000_000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 2048,
+        max_global_rejects: 1_000_000,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     /// On random constrained trees: A G = 0, A g = b, G^T M G symmetric positive definite,
     /// u̇ = G v̇ + w equal to the Lagrange-multiplier solution, γ equal to the derivative of
