@@ -9,6 +9,7 @@ pub mod output;
 pub mod params;
 pub mod ride;
 pub mod run;
+pub mod scenario;
 pub mod soil;
 pub mod terrain;
 pub mod tyre;

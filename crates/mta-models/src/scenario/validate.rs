@@ -1,0 +1,237 @@
+//! Physical checks of the typed parameters, each naming its scenario key.
+
+use super::RunSection;
+use super::error::ScenarioError;
+use super::merge::Ctx;
+use crate::params::{BodyParams, SowerParams, TractorParams, WheelParams};
+use crate::soil::SoilParams;
+use crate::tyre::{MagicFormula, RollingResistance, Traction, TyreParams};
+
+/// Largest articulation angle |ψ|: the ±30° range of the KhTZ-242K (MODELS.md §3).
+pub const MAX_ARTICULATION: f64 = std::f64::consts::PI / 6.0;
+
+type R = Result<(), ScenarioError>;
+
+struct V<'a> {
+    ctx: &'a Ctx<'a>,
+    prefix: String,
+}
+
+impl V<'_> {
+    fn key(&self, k: &str) -> String {
+        format!("{}.{k}", self.prefix)
+    }
+    fn sub(&self, k: &str) -> Self {
+        V {
+            ctx: self.ctx,
+            prefix: self.key(k),
+        }
+    }
+    fn finite(&self, k: &str, x: f64) -> R {
+        if x.is_finite() {
+            Ok(())
+        } else {
+            Err(self.ctx.invalid(self.key(k), "must be finite", x))
+        }
+    }
+    fn positive(&self, k: &str, x: f64) -> R {
+        self.finite(k, x)?;
+        if x > 0.0 {
+            Ok(())
+        } else {
+            Err(self.ctx.invalid(self.key(k), "must be positive", x))
+        }
+    }
+    fn non_negative(&self, k: &str, x: f64) -> R {
+        self.finite(k, x)?;
+        if x >= 0.0 {
+            Ok(())
+        } else {
+            Err(self.ctx.invalid(self.key(k), "must be non-negative", x))
+        }
+    }
+    fn finite_all(&self, k: &str, xs: &[f64]) -> R {
+        xs.iter().try_for_each(|&x| self.finite(k, x))
+    }
+    fn at_least_one(&self, k: &str, n: u32) -> R {
+        if n >= 1 {
+            Ok(())
+        } else {
+            Err(self
+                .ctx
+                .invalid(self.key(k), "must be at least 1", f64::from(n)))
+        }
+    }
+
+    fn body(&self, b: &BodyParams) -> R {
+        self.positive("mass", b.mass)?;
+        self.finite_all("com", &b.com)?;
+        for &j in &b.inertia {
+            self.positive("inertia", j)?;
+        }
+        let [a, bb, c] = b.inertia;
+        let tol = 1e-9 * (a + bb + c);
+        for (x, y, z) in [(a, bb, c), (bb, c, a), (c, a, bb)] {
+            if x + y + tol < z {
+                return Err(self.ctx.invalid(
+                    self.key("inertia"),
+                    "principal moments must satisfy the triangle inequality (each at most the sum of the other two)",
+                    z,
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn wheel(&self, w: &WheelParams) -> R {
+        self.positive("mass", w.mass)?;
+        self.positive("spin_inertia", w.spin_inertia)?;
+        self.positive("diametral_inertia", w.diametral_inertia)
+    }
+
+    fn magic(&self, m: &MagicFormula) -> R {
+        self.positive("b", m.b)?;
+        self.positive("c", m.c)?;
+        self.non_negative("mu", m.mu)?;
+        self.finite("e", m.e)
+    }
+
+    fn tyre(&self, t: &TyreParams) -> R {
+        self.positive("free_radius", t.free_radius)?;
+        self.positive("stiffness", t.stiffness)?;
+        self.non_negative("damping", t.damping)?;
+        let r = self.sub("rolling");
+        match t.rolling {
+            RollingResistance::Constant { mu } => r.non_negative("mu", mu)?,
+            RollingResistance::Smooth { mu0, v_max } => {
+                r.non_negative("mu0", mu0)?;
+                r.positive("v_max", v_max)?;
+            }
+            RollingResistance::Pressure {
+                pressure,
+                nominal_pressure,
+                nominal_load,
+                alpha,
+                beta,
+                a,
+                b,
+                c,
+            } => {
+                r.positive("pressure", pressure)?;
+                r.positive("nominal_pressure", nominal_pressure)?;
+                r.positive("nominal_load", nominal_load)?;
+                r.finite("alpha", alpha)?;
+                r.finite("beta", beta)?;
+                r.non_negative("a", a)?;
+                r.finite("b", b)?;
+                r.finite("c", c)?;
+            }
+        }
+        let tr = self.sub("traction");
+        match &t.traction {
+            Traction::Skid(s) => {
+                tr.finite("a1", s.a1)?;
+                tr.finite("a2", s.a2)?;
+                tr.finite("a3", s.a3)?;
+                tr.finite("a4", s.a4)?;
+                tr.positive("max_skid", s.max_skid)?;
+                if s.max_skid >= 1.0 {
+                    return Err(self.ctx.invalid(
+                        tr.key("max_skid"),
+                        "must be below 1 (a skid of 100 %)",
+                        s.max_skid,
+                    ));
+                }
+                tr.positive("reference_load", s.reference_load)?;
+                s.check().map_err(|source| ScenarioError::Skid {
+                    file: self.ctx.file.to_path_buf(),
+                    origin: self.ctx.origin(&tr.prefix),
+                    key: tr.prefix.clone(),
+                    source,
+                })?;
+            }
+            Traction::MagicFormula(m) => tr.magic(m)?,
+        }
+        self.sub("lateral").magic(&t.lateral)?;
+        self.positive("adhesion", t.adhesion)?;
+        self.positive("slip_speed", t.slip_speed)
+    }
+
+    fn soil(&self, s: &SoilParams) -> R {
+        self.positive("depth", s.depth)?;
+        self.non_negative("stiffness", s.stiffness)?;
+        self.non_negative("damping", s.damping)?;
+        self.non_negative("draft", s.draft)?;
+        self.positive("draft_speed", s.draft_speed)
+    }
+}
+
+/// Checks the tractor's parameters (keys under `tractor.`).
+pub(crate) fn tractor(ctx: &Ctx<'_>, t: &TractorParams) -> R {
+    let v = V {
+        ctx,
+        prefix: "tractor".into(),
+    };
+    v.sub("front").body(&t.front)?;
+    v.sub("rear").body(&t.rear)?;
+    v.sub("wheel").wheel(&t.wheel)?;
+    v.sub("tyre").tyre(&t.tyre)?;
+    v.positive("front_axle", t.front_axle)?;
+    v.positive("rear_axle", t.rear_axle)?;
+    v.positive("track", t.track)?;
+    v.positive("hinge_height", t.hinge_height)?;
+    v.positive("axle_height", t.axle_height)?;
+    v.finite("articulation_angle", t.articulation_angle)?;
+    if t.articulation_angle.abs() >= MAX_ARTICULATION {
+        return Err(ctx.invalid(
+            v.key("articulation_angle"),
+            "must lie strictly within ±30° (|ψ| < 0.5236 rad)",
+            t.articulation_angle,
+        ));
+    }
+    v.non_negative("oscillation_stiffness", t.oscillation_stiffness)?;
+    v.non_negative("oscillation_damping", t.oscillation_damping)?;
+    v.non_negative("governor_gain", t.governor_gain)?;
+    v.positive("max_wheel_torque", t.max_wheel_torque)?;
+    v.finite_all("hitch", &t.hitch)
+}
+
+/// Checks the sower's parameters (keys under `sower.`).
+pub(crate) fn sower(ctx: &Ctx<'_>, s: &SowerParams) -> R {
+    let v = V {
+        ctx,
+        prefix: "sower".into(),
+    };
+    v.sub("frame").body(&s.frame)?;
+    v.sub("wheel").wheel(&s.wheel)?;
+    v.sub("tyre").tyre(&s.tyre)?;
+    v.finite("wheel_x", s.wheel_x)?;
+    v.positive("wheel_track", s.wheel_track)?;
+    v.positive("axle_height", s.axle_height)?;
+    v.positive("width", s.width)?;
+    v.at_least_one("rows", s.rows)?;
+    v.finite("opener_x", s.opener_x)?;
+    v.at_least_one("opener_groups", s.opener_groups)?;
+    v.sub("soil").soil(&s.soil)
+}
+
+/// Checks the run section (keys under `run.`).
+pub(crate) fn run(ctx: &Ctx<'_>, r: &RunSection) -> R {
+    let v = V {
+        ctx,
+        prefix: "run".into(),
+    };
+    v.positive("speed", r.speed)?;
+    v.positive("duration", r.duration)?;
+    v.positive("sample_rate", r.sample_rate)?;
+    v.positive("rtol", r.rtol)?;
+    v.positive("atol", r.atol)?;
+    v.positive("max_step", r.max_step)?;
+    if let Some(s) = r.settle {
+        v.non_negative("settle", s)?;
+        if s >= r.duration {
+            return Err(ctx.invalid(v.key("settle"), "must be shorter than run.duration", s));
+        }
+    }
+    Ok(())
+}
