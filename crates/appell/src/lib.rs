@@ -1,5 +1,8 @@
 //! Gibbs–Appell multibody dynamics (work in progress; see the crate guide once written).
 #![deny(missing_docs)]
+// Numerical kernels index several parallel arrays by the same velocity column; an index loop
+// says that more plainly than zipped iterators.
+#![allow(clippy::needless_range_loop)]
 
 pub mod builder;
 pub mod constraint;

@@ -12,8 +12,6 @@ use crate::spatial::{Force, Motion, SpatialInertia, Transform, Vec3};
 /// [`origin`](Self::origin), the root body's frame origin at the current configuration.
 #[derive(Clone, Debug)]
 pub struct Workspace {
-    pub(crate) nb: usize,
-    pub(crate) nu: usize,
     pub(crate) origin: Vec3,
     pub(crate) pose: Vec<Transform>,
     pub(crate) jac: Matrix6xX<f64>,
@@ -50,8 +48,6 @@ impl Workspace {
         let nb = model.n_bodies();
         let nu = model.nu();
         Self {
-            nb,
-            nu,
             origin: Vec3::zeros(),
             pose: vec![Transform::identity(); nb],
             jac: Matrix6xX::zeros(nu),

@@ -53,8 +53,8 @@ impl OdeSystem for Chain {
 /// Restricted three-body problem (Arenstorf orbit), HNW I, II.0.
 pub struct Arenstorf;
 pub const AREN_MU: f64 = 0.012277471;
-pub const AREN_T: f64 = 17.065_216_560_157_962_558_891_720_624_9;
-pub const AREN_Y0: [f64; 4] = [0.994, 0.0, 0.0, -2.001_585_106_379_082_522_405_378_622_24];
+pub const AREN_T: f64 = 17.065216560157964;
+pub const AREN_Y0: [f64; 4] = [0.994, 0.0, 0.0, -2.0015851063790824];
 impl OdeSystem for Arenstorf {
     type Error = Infallible;
     fn dim(&self) -> usize {

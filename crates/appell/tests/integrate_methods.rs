@@ -32,7 +32,7 @@ fn fixed(h: f64) -> Settings {
 fn cos_decay_error<St: Stepper>(st: &mut St) -> f64 {
     let t_end = 5.0;
     let y = solve(st, &mut CosDecay, &[1.0], t_end);
-    (y[0] - (-(t_end as f64).sin()).exp()).abs()
+    (y[0] - (-t_end.sin()).exp()).abs()
 }
 
 fn fixed_step_order(make: impl Fn(f64) -> Box<dyn FnMut() -> f64>, hs: &[f64]) -> f64 {
@@ -398,7 +398,7 @@ fn backward_integration() {
     let mut st = Dop853::new(1, Settings::default().rtol(1e-10).atol(1e-12)).unwrap();
     let sys = &mut CosDecay;
     let t0 = 3.0;
-    st.init(sys, t0, &[(-(t0 as f64).sin()).exp()]).unwrap();
+    st.init(sys, t0, &[(-t0.sin()).exp()]).unwrap();
     while st.t() != 0.0 {
         st.step(sys, 0.0).unwrap();
     }

@@ -125,7 +125,8 @@ impl SkidPolynomial {
             }
             let s = self.slope(p);
             let mut next = p - f / s;
-            if !(next > lo && next < hi) || !next.is_finite() {
+            let inside = next > lo && next < hi && next.is_finite();
+            if !inside {
                 next = 0.5 * (lo + hi);
             }
             if (next - p).abs() <= 1e-12 * p.abs().max(1.0) {
