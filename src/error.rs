@@ -56,6 +56,18 @@ pub enum CliError {
         /// The integrator's or the model's error, with the time and the last good state.
         source: appell::integrate::IntegrateError<appell::DynamicsError>,
     },
+    /// A scenario file or one of its `--set` overrides is invalid (the error names the file
+    /// and the key).
+    #[error("{0}")]
+    Scenario(#[from] mta_models::scenario::ScenarioError),
+    /// A model could not be built from valid parameters.
+    #[error("{}: {source}", path.display())]
+    Model {
+        /// The scenario (or model) file.
+        path: PathBuf,
+        /// The model builder's error.
+        source: appell::ModelError,
+    },
     /// A command-line value is out of range or unknown.
     #[error("{option} {value}: {reason}")]
     Argument {

@@ -6,4 +6,5 @@ pub mod classic;
 pub mod csv_out;
 pub mod error;
 pub mod inspect;
+pub mod scenario_cmd;
 pub mod state_file;

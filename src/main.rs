@@ -37,8 +37,14 @@ enum Command {
     /// exit status is 2.
     ///
     /// Example: mta simulate tests/data/trees/chain_5.urdf --state s.json --t-end 2
+    ///
+    /// With a scenario file (`.toml`, see docs/models.md "Scenario files"): runs the
+    /// machine-tractor assembly it describes and writes DIR/timeseries.csv (the MODELS.md
+    /// columns) and DIR/summary.json (the resolved scenario and headline figures).
+    ///
+    /// Example: mta simulate scenarios/assembly-seedbed.toml --set run.duration=5 --out run1
     Simulate {
-        /// The model: a URDF file (`.urdf`). Scenario files (`.toml`) are planned.
+        /// The model: a URDF file (`.urdf`) or a scenario file (`.toml`).
         model: PathBuf,
         /// Initial state {"q": {joint: value}, "v": {...}}; missing joints are 0 (default:
         /// all zero). Joint torques (`tau`) must be absent or zero.
@@ -57,9 +63,17 @@ enum Command {
         /// Relative tolerance; the absolute tolerance is the same [default: 1e-10].
         #[arg(long, value_name = "R", allow_negative_numbers = true)]
         rtol: Option<f64>,
-        /// Output file (default: standard output).
-        #[arg(long, value_name = "FILE.csv")]
+        /// Output file (default: standard output); with a scenario: the output directory
+        /// (required, created if missing).
+        #[arg(long, value_name = "FILE.csv|DIR")]
         out: Option<PathBuf>,
+        /// Scenario override `path.to.key=value` (repeatable; the value is read as a TOML
+        /// value, else as a string), e.g. `--set tractor.articulation_angle=0.1`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// No progress or messages on stderr (errors still go there).
+        #[arg(long, short)]
+        quiet: bool,
     },
 }
 
@@ -134,7 +148,35 @@ fn run(cli: Cli) -> Result<(), CliError> {
             method,
             rtol,
             out,
+            set,
+            quiet,
         } => {
+            let ext = model
+                .extension()
+                .and_then(|e| e.to_str())
+                .map(str::to_ascii_lowercase);
+            if ext.as_deref() == Some("toml") {
+                return simulate_scenario_file(
+                    model,
+                    ScenarioOptions {
+                        state,
+                        t_end,
+                        rate,
+                        method,
+                        rtol,
+                        out,
+                        set,
+                        quiet,
+                    },
+                );
+            }
+            if let Some(first) = set.first() {
+                return Err(CliError::Argument {
+                    option: "--set",
+                    value: first.clone(),
+                    reason: "applies to scenario files (.toml) only",
+                });
+            }
             let args = SimulateArgs {
                 state,
                 t_end,
@@ -143,27 +185,89 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 rtol,
                 out,
             };
-            let ext = model
-                .extension()
-                .and_then(|e| e.to_str())
-                .map(str::to_ascii_lowercase);
             match ext.as_deref() {
                 Some("urdf") => simulate_urdf(&model, &args),
-                // Scenario files (`mta simulate SCENARIO.toml`): dispatch here to the
-                // scenario runner once it exists.
-                Some("toml") => Err(CliError::Argument {
-                    option: "MODEL",
-                    value: model.display().to_string(),
-                    reason: "scenario files are not supported yet (expected a .urdf model)",
-                }),
                 _ => Err(CliError::Argument {
                     option: "MODEL",
                     value: model.display().to_string(),
-                    reason: "unknown model file type (expected .urdf)",
+                    reason: "unknown model file type (expected .urdf or a .toml scenario)",
                 }),
             }
         }
     }
+}
+
+/// Options of `mta simulate SCENARIO.toml` as given on the command line.
+struct ScenarioOptions {
+    state: Option<PathBuf>,
+    t_end: Option<f64>,
+    rate: Option<f64>,
+    method: Option<String>,
+    rtol: Option<f64>,
+    out: Option<PathBuf>,
+    set: Vec<String>,
+    quiet: bool,
+}
+
+/// `mta simulate SCENARIO.toml --out DIR`: the URDF options do not apply (the scenario's
+/// `run` section and `--set` replace them).
+fn simulate_scenario_file(scenario: PathBuf, o: ScenarioOptions) -> Result<(), CliError> {
+    let unused = |option: &'static str, value: String, reason: &'static str| {
+        Err(CliError::Argument {
+            option,
+            value,
+            reason,
+        })
+    };
+    if let Some(p) = &o.state {
+        return unused(
+            "--state",
+            p.display().to_string(),
+            "does not apply to a scenario",
+        );
+    }
+    if let Some(t) = o.t_end {
+        return unused(
+            "--t-end",
+            t.to_string(),
+            "does not apply to a scenario (use --set run.duration=T)",
+        );
+    }
+    if let Some(r) = o.rate {
+        return unused(
+            "--rate",
+            r.to_string(),
+            "does not apply to a scenario (use --set run.sample_rate=HZ)",
+        );
+    }
+    if let Some(m) = o.method {
+        return unused(
+            "--method",
+            m,
+            "does not apply to a scenario (use --set run.method=NAME)",
+        );
+    }
+    if let Some(r) = o.rtol {
+        return unused(
+            "--rtol",
+            r.to_string(),
+            "does not apply to a scenario (use --set run.rtol=R)",
+        );
+    }
+    let Some(out) = o.out else {
+        return unused(
+            "--out",
+            String::new(),
+            "is required with a scenario (the output directory)",
+        );
+    };
+    mta::scenario_cmd::simulate_scenario(&mta::scenario_cmd::ScenarioArgs {
+        scenario,
+        overrides: o.set,
+        out,
+        quiet: o.quiet,
+    })
+    .map(|_| ())
 }
 
 /// `mta simulate MODEL.urdf`: the fixed-base tree under gravity, CSV rows as it goes.

@@ -1,0 +1,177 @@
+//! `mta simulate SCENARIO.toml [--set KEY=VALUE]... --out DIR`: runs a scenario file and
+//! writes `DIR/timeseries.csv` and `DIR/summary.json`.
+//!
+//! * `timeseries.csv`: header [`mta_models::output::columns`] (MODELS.md §5), one row per
+//!   sample, each flushed as it is written, so a failing run keeps every row computed.
+//! * `summary.json` (written to `summary.json.tmp`, then renamed): `scenario` (every
+//!   parameter used, presets and field included, as resolved by
+//!   [`Scenario::load`]), `headline` ([`mta_models::scenario::headline`]), `source`,
+//!   `overrides`, and `run` (rows, end time, integrator counters, wall time).
+//!
+//! A failed run leaves `timeseries.csv` complete up to the failure and no `summary.json`.
+
+use std::io::{IsTerminal, Write};
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use mta_models::output;
+use mta_models::scenario::headline::{Headline, TimeSeries, headline};
+use mta_models::scenario::{ResolvedScenario, Scenario};
+
+use crate::csv_out::CsvWriter;
+use crate::error::CliError;
+
+/// What `mta simulate SCENARIO.toml` was asked to do.
+#[derive(Clone, Debug)]
+pub struct ScenarioArgs {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// `--set KEY=VALUE` overrides, in order.
+    pub overrides: Vec<String>,
+    /// The output directory (created if missing).
+    pub out: PathBuf,
+    /// No progress or chatter on stderr.
+    pub quiet: bool,
+}
+
+/// What a finished scenario run produced.
+#[derive(Clone, Debug)]
+pub struct ScenarioOutput {
+    /// `DIR/timeseries.csv`.
+    pub timeseries: PathBuf,
+    /// `DIR/summary.json`.
+    pub summary: PathBuf,
+    /// Number of rows written.
+    pub rows: usize,
+    /// The headline figures.
+    pub headline: Headline,
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
+    move |source| CliError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Runs the scenario (see the module documentation).
+pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError> {
+    let started = Instant::now();
+    let resolved = Scenario::load(&args.scenario, &args.overrides)?;
+    let assembly = resolved.assembly().map_err(|source| CliError::Model {
+        path: args.scenario.clone(),
+        source,
+    })?;
+    let state = assembly
+        .initial_state(resolved.terrain.as_ref())
+        .map_err(|source| CliError::Dynamics {
+            path: args.scenario.clone(),
+            source,
+        })?;
+    std::fs::create_dir_all(&args.out).map_err(io(&args.out))?;
+    let csv_path = args.out.join("timeseries.csv");
+    let summary_path = args.out.join("summary.json");
+    // A summary of an earlier run must not survive next to a new time series.
+    match std::fs::remove_file(&summary_path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(io(&summary_path)(e));
+        }
+        _ => {}
+    }
+    let columns = output::columns(&assembly);
+    let file = std::fs::File::create(&csv_path).map_err(io(&csv_path))?;
+    let mut csv = CsvWriter::new(file, &columns).map_err(io(&csv_path))?;
+    let options = resolved.run_options();
+    let mut series = TimeSeries::new(columns.clone(), options.sample_rate);
+    if !args.quiet {
+        eprintln!("mta: {}", describe(&resolved));
+    }
+    let progress = !args.quiet && std::io::stderr().is_terminal();
+    let (t0, t1) = (state.t, state.t + options.duration);
+    let mut next_report = 0.1;
+    let mut write_error = None;
+    let result = mta_models::run::run(&assembly, &state, &options, |t, values| {
+        csv.start_row();
+        csv.push(t);
+        values.iter().for_each(|&x| csv.push(x));
+        if let Err(e) = csv.end_row(values.len() + 1) {
+            write_error = Some(e);
+            return ControlFlow::Break(());
+        }
+        series.push(t, values);
+        if progress && (t - t0) >= next_report * (t1 - t0) {
+            eprint!(
+                "\rmta: t = {t:.2} s ({:3.0} %)",
+                100.0 * (t - t0) / (t1 - t0)
+            );
+            let _ = std::io::stderr().flush();
+            next_report += 0.1;
+        }
+        ControlFlow::Continue(())
+    });
+    if progress {
+        eprintln!();
+    }
+    let rows = csv.rows();
+    let finished = csv.finish();
+    if let Some(e) = write_error {
+        return Err(io(&csv_path)(e));
+    }
+    finished.map_err(io(&csv_path))?;
+    let summary = result.map_err(|source| CliError::Simulation {
+        path: args.scenario.clone(),
+        source,
+    })?;
+
+    let figures = headline(&series, resolved.settle());
+    let json = serde_json::json!({
+        "source": args.scenario.display().to_string(),
+        "overrides": args.overrides,
+        "scenario": resolved.to_json(),
+        "headline": figures,
+        "run": {
+            "rows": rows,
+            "t_end": summary.t,
+            "rhs_evals": summary.stats.rhs_evals,
+            "accepted_steps": summary.stats.accepted,
+            "rejected_steps": summary.stats.rejected,
+            "wall_time": started.elapsed().as_secs_f64(),
+        },
+        "columns": columns,
+    });
+    let tmp = args.out.join("summary.json.tmp");
+    let text = serde_json::to_string_pretty(&json).expect("summaries serialize");
+    std::fs::write(&tmp, text + "\n").map_err(io(&tmp))?;
+    std::fs::rename(&tmp, &summary_path).map_err(io(&summary_path))?;
+    if !args.quiet {
+        eprintln!(
+            "mta: wrote {} ({rows} rows) and {} in {:.1} s",
+            csv_path.display(),
+            summary_path.display(),
+            started.elapsed().as_secs_f64()
+        );
+    }
+    Ok(ScenarioOutput {
+        timeseries: csv_path,
+        summary: summary_path,
+        rows,
+        headline: figures,
+    })
+}
+
+/// One line: what runs.
+fn describe(s: &ResolvedScenario) -> String {
+    let what = match s.sower_preset {
+        Some(sower) => format!("{} + {sower}", s.tractor_preset),
+        None => s.tractor_preset.to_string(),
+    };
+    format!(
+        "{}: {what} on {}, {} s at {} m/s, psi = {} rad",
+        s.source.display(),
+        s.field.kind(),
+        s.run.duration,
+        s.run.speed,
+        s.tractor.articulation_angle
+    )
+}

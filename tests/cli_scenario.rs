@@ -1,0 +1,357 @@
+//! `mta simulate SCENARIO.toml`: the shipped scenarios, `--set` overrides, errors (exit 2,
+//! one line naming the file and the key), and the two output files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn mta(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mta"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("runs")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mta-cli-scenario-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Exit status 2 and exactly one line on stderr containing every `needle`.
+fn assert_fails(args: &[&str], needles: &[&str]) {
+    let o = mta(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    assert!(err.starts_with("mta: "), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: `{n}` not in {err}");
+    }
+}
+
+fn run_scenario(scenario: &str, sets: &[&str], out: &Path) -> Value {
+    let out_s = out.to_str().unwrap();
+    let mut args = vec!["simulate", scenario, "--quiet", "--out", out_s];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let o = mta(&args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    assert!(o.stderr.is_empty(), "--quiet: {}", stderr(&o));
+    assert!(!out.join("summary.json.tmp").exists());
+    let text = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+fn header(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut lines = text.lines();
+    let head = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (head, rows)
+}
+
+#[test]
+fn assembly_seedbed_end_to_end() {
+    let out = temp_dir("e2e").join("nested/run");
+    let s = run_scenario(
+        "scenarios/assembly-seedbed.toml",
+        &["run.duration=0.5"],
+        &out,
+    );
+    let (head, rows) = header(&out);
+    for c in [
+        "t",
+        "front.x",
+        "front.az",
+        "rear.roll",
+        "sower.az",
+        "sower.vx",
+        "tractor.yaw",
+        "tractor.az",
+        "wheel.fl.omega",
+        "wheel.rr.rd",
+        "wheel.sl.fz",
+        "wheel.sr.slip",
+    ] {
+        assert!(head.iter().any(|h| h == c), "no column {c}: {head:?}");
+    }
+    assert_eq!(head[0], "t");
+    assert_eq!(head.len(), 1 + 4 * 12 + 6 * 6);
+    assert_eq!(rows.len(), 101, "0.5 s at 200 Hz");
+    assert!(rows.iter().all(|r| r.len() == head.len()));
+    assert_eq!(rows[100][0], 0.5);
+
+    // The resolved scenario: every parameter, presets included.
+    let sc = &s["scenario"];
+    assert_eq!(sc["run"]["duration"], 0.5);
+    assert_eq!(sc["run"]["speed"], 2.8);
+    assert_eq!(sc["run"]["method"], "dopri5");
+    assert_eq!(sc["run"]["sample_rate"], 200.0);
+    assert_eq!(sc["field"]["kind"], "paper-seedbed");
+    assert_eq!(sc["field"]["track"], 1.86);
+    assert_eq!(sc["tractor"]["preset"], "KhTZ-242K");
+    assert_eq!(sc["tractor"]["tyre"]["stiffness"], 450e3);
+    assert_eq!(sc["tractor"]["front"]["mass"], 4560.0);
+    assert_eq!(sc["sower"]["preset"], "Vega-8 Profi");
+    assert_eq!(sc["sower"]["enabled"], true);
+    assert_eq!(sc["sower"]["soil"]["draft"], 7200.0);
+    assert_eq!(s["overrides"][0], "run.duration=0.5");
+
+    // Headline figures.
+    let h = &s["headline"];
+    let v = h["mean_forward_speed"].as_f64().unwrap();
+    assert!((v - 2.8).abs() < 0.3, "{v}");
+    assert!(h["max_abs_yaw"].as_f64().unwrap() < 1e-3, "{h}");
+    for body in ["tractor", "sower"] {
+        let az = &h[body]["az"];
+        assert!(az["rms"].as_f64().unwrap() > 0.0, "{body}: {az}");
+        assert!(az["wk_rms"].as_f64().unwrap() > 0.0, "{body}: {az}");
+        assert!(az["psd_peaks"].is_array());
+        assert!(h[body]["roll"]["amplitude"].as_f64().is_some());
+        assert!(h[body]["pitch"].is_object());
+    }
+    let (rd_min, rd_max) = (h["rd_min"].as_f64().unwrap(), h["rd_max"].as_f64().unwrap());
+    assert!(
+        0.5 < rd_min && rd_min <= rd_max && rd_max <= 0.75,
+        "{rd_min} {rd_max}"
+    );
+    assert!(h["tyre_force_max"].as_f64().unwrap() > 1e4);
+    assert!(h["wheel_spin_mean"].as_f64().unwrap() > 3.0);
+    assert!(h["liftoff_time"].as_f64().unwrap() >= 0.0);
+    assert_eq!(h["wheels"].as_object().unwrap().len(), 6);
+    assert_eq!(s["run"]["rows"], 101);
+    std::fs::remove_dir_all(out.parent().unwrap().parent().unwrap()).ok();
+}
+
+#[test]
+fn every_shipped_scenario_runs() {
+    for name in [
+        "tractor-seedbed",
+        "tractor-ploughed",
+        "assembly-seedbed",
+        "assembly-ploughed",
+    ] {
+        let out = temp_dir(name);
+        let s = run_scenario(
+            &format!("scenarios/{name}.toml"),
+            &["run.duration=0.05"],
+            &out,
+        );
+        let sc = &s["scenario"];
+        assert_eq!(sc["run"]["duration"], 0.05);
+        assert_eq!(sc["tractor"]["preset"], "KhTZ-242K");
+        assert_eq!(sc["tractor"]["articulation_angle"], 0.0);
+        let assembly = name.starts_with("assembly");
+        assert_eq!(sc["sower"]["enabled"], assembly, "{name}");
+        assert_eq!(s["headline"]["sower"].is_object(), assembly, "{name}");
+        let (head, rows) = header(&out);
+        assert_eq!(head.iter().any(|h| h.starts_with("sower.")), assembly);
+        assert_eq!(rows.len(), 11);
+        std::fs::remove_dir_all(&out).ok();
+    }
+}
+
+#[test]
+fn overrides_take_effect() {
+    let out = temp_dir("psi");
+    let s = run_scenario(
+        "scenarios/tractor-seedbed.toml",
+        &["tractor.articulation_angle=0.1", "run.duration=1"],
+        &out,
+    );
+    assert_eq!(s["scenario"]["tractor"]["articulation_angle"], 0.1);
+    assert_eq!(s["scenario"]["run"]["duration"], 1.0);
+    let (_, rows) = header(&out);
+    assert_eq!(rows.len(), 201);
+    // Turning: the heading changes.
+    let yaw = s["headline"]["max_abs_yaw"].as_f64().unwrap();
+    assert!(yaw > 1e-3, "{yaw}");
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn scenarios_not_shipped_run() {
+    let dir = temp_dir("custom");
+    // An ISO 8608 field with a seed, sower hitched, some tractor overrides.
+    let iso = dir.join("iso.toml");
+    std::fs::write(
+        &iso,
+        r#"
+[run]
+duration = 0.2
+sample_rate = 100
+[field]
+kind = "iso8608"
+class = "C"
+seed = 11
+length = 120.0
+[tractor]
+tyre.stiffness = 5e5
+[sower]
+"#,
+    )
+    .unwrap();
+    let out = dir.join("iso-out");
+    let s = run_scenario(iso.to_str().unwrap(), &[], &out);
+    assert_eq!(s["scenario"]["field"]["seed"], 11);
+    assert_eq!(s["scenario"]["field"]["class"], "C");
+    assert_eq!(s["scenario"]["tractor"]["tyre"]["stiffness"], 5e5);
+    assert_eq!(s["scenario"]["sower"]["preset"], "Vega-8 Profi");
+    assert_eq!(header(&out).1.len(), 21);
+
+    // A measured profile next to the scenario file, referenced relatively; the tractor alone.
+    let mut csv = String::from("distance,left,right\n");
+    for i in 0..=400 {
+        let x = -20.0 + i as f64 * 0.25;
+        csv.push_str(&format!(
+            "{x},{},{}\n",
+            0.01 * (1.3 * x).sin(),
+            0.01 * (0.9 * x).cos()
+        ));
+    }
+    std::fs::write(dir.join("profile.csv"), csv).unwrap();
+    let file = dir.join("csv.toml");
+    std::fs::write(
+        &file,
+        "[run]\nduration = 0.2\n[field]\nkind = \"csv\"\npath = \"profile.csv\"\n",
+    )
+    .unwrap();
+    let out = dir.join("csv-out");
+    let s = run_scenario(file.to_str().unwrap(), &["run.speed=2"], &out);
+    let path = s["scenario"]["field"]["path"].as_str().unwrap();
+    assert!(
+        Path::new(path).is_absolute() && path.ends_with("profile.csv"),
+        "{path}"
+    );
+    assert_eq!(s["scenario"]["run"]["speed"], 2.0);
+    assert_eq!(s["scenario"]["sower"]["enabled"], false);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_scenarios_exit_2_with_one_line() {
+    let dir = temp_dir("bad");
+    let out = dir.join("out");
+    let out_s = out.to_str().unwrap();
+    let seedbed = "scenarios/tractor-seedbed.toml";
+    let set = |kv: &'static str| vec!["simulate", seedbed, "--out", out_s, "--set", kv];
+    assert_fails(
+        &set("tractor.wheels.mass=3"),
+        &[seedbed, "tractor.wheels", "unknown key"],
+    );
+    assert_fails(
+        &set("tractor.tyre.stiffness=soft"),
+        &[seedbed, "tractor.tyre.stiffness", "expected a number"],
+    );
+    assert_fails(
+        &set("tractor.tyre.stiffness=-1"),
+        &[seedbed, "tractor.tyre.stiffness: must be positive, got -1"],
+    );
+    assert_fails(
+        &set("tractor.tyre.stiffness=nan"),
+        &[seedbed, "tractor.tyre.stiffness", "finite"],
+    );
+    assert_fails(
+        &set("run.duration=-1"),
+        &[seedbed, "run.duration: must be positive, got -1"],
+    );
+    assert_fails(
+        &set("field.kind=gravel"),
+        &[seedbed, "field.kind", "gravel"],
+    );
+    assert_fails(
+        &set("tractor.preset=MTZ-80"),
+        &[seedbed, "tractor.preset", "MTZ-80"],
+    );
+    assert_fails(
+        &set("tractor.articulation_angle=0.6"),
+        &[seedbed, "tractor.articulation_angle", "30"],
+    );
+    assert_fails(&set("run.duration"), &["--set run.duration", "KEY=VALUE"]);
+
+    // In the file itself.
+    let bad = |name: &str, text: &str, needles: &[&str]| {
+        let f = dir.join(name);
+        std::fs::write(&f, text).unwrap();
+        let fs = f.to_str().unwrap().to_string();
+        let mut n: Vec<&str> = needles.to_vec();
+        n.push(&fs);
+        assert_fails(&["simulate", &fs, "--out", out_s], &n);
+    };
+    bad(
+        "unknown.toml",
+        "[tractor]\ntyre.stifness = 1\n",
+        &["tractor.tyre.stifness"],
+    );
+    bad(
+        "type.toml",
+        "[run]\nduration = \"long\"\n",
+        &["run.duration", "expected a number"],
+    );
+    bad(
+        "neg.toml",
+        "[tractor]\ntyre.stiffness = -450e3\n",
+        &["tractor.tyre.stiffness", "must be positive"],
+    );
+    bad(
+        "dur.toml",
+        "[run]\nduration = -2\n",
+        &["run.duration", "must be positive"],
+    );
+    bad(
+        "kind.toml",
+        "[field]\nkind = \"moon\"\n",
+        &["field.kind", "moon"],
+    );
+    bad(
+        "preset.toml",
+        "[sower]\npreset = \"Vega-12\"\n",
+        &["sower.preset", "Vega-12"],
+    );
+    bad(
+        "syntax.toml",
+        "[run\nduration = 1\n",
+        &["TOML syntax error"],
+    );
+    bad(
+        "skid.toml",
+        "[tractor]\ntyre.traction.a1 = -1e-5\n",
+        &["tractor.tyre.traction", "not increasing"],
+    );
+    assert!(!out.join("summary.json").exists());
+
+    // Command-line misuse with a scenario.
+    assert_fails(&["simulate", seedbed], &["--out", "required"]);
+    assert_fails(
+        &["simulate", seedbed, "--out", out_s, "--t-end", "1"],
+        &["--t-end", "run.duration"],
+    );
+    assert_fails(
+        &["simulate", "scenarios/none.toml", "--out", out_s],
+        &["scenarios/none.toml"],
+    );
+    assert_fails(
+        &[
+            "simulate",
+            "tests/data/trees/chain_5.urdf",
+            "--t-end",
+            "1",
+            "--set",
+            "run.duration=1",
+        ],
+        &["--set", "scenario"],
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
