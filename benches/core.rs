@@ -132,10 +132,13 @@ fn check(cs: &Case, pin: impl Fn(&str) -> Vec<f64>) {
 
 fn configure(g: &mut BenchmarkGroup<'_, criterion::measurement::WallTime>) {
     // Equal-length samples, like Pinocchio's N back-to-back calls per measurement.
+    // MTA_BENCH_QUICK=1: many short samples (a robust min on a loaded machine), for A/B
+    // comparisons during optimisation.
+    let quick = std::env::var_os("MTA_BENCH_QUICK").is_some();
     g.sampling_mode(SamplingMode::Flat)
-        .sample_size(20)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2));
+        .sample_size(if quick { 100 } else { 20 })
+        .warm_up_time(Duration::from_millis(if quick { 100 } else { 500 }))
+        .measurement_time(Duration::from_millis(if quick { 300 } else { 2000 }));
 }
 
 fn bench_core(c: &mut Criterion) {

@@ -10,8 +10,11 @@
 //! (Featherstone 2008, §3.5, written in world axes).
 
 use crate::error::{DynamicsError, check_input};
+use crate::joint::JointKind;
 use crate::model::Model;
-use crate::spatial::{Motion, SpatialInertia, Transform};
+use crate::spatial::{
+    Mat3, Motion, SpatialInertia, Transform, Vec3, axis_angle_sc, rotate_symmetric,
+};
 use crate::workspace::Workspace;
 
 /// Poses, Jacobian columns, world inertias and centres of mass at `q` (no velocities).
@@ -44,29 +47,59 @@ fn positions_pass(model: &Model, ws: &mut Workspace, q: &[f64], u: Option<&[f64]
     let mut s = [Motion::zero(); 6];
     for (i, b) in model.bodies.iter().enumerate() {
         let j = &b.joint;
-        let xj = j.kind.transform(&q[j.q_index..j.q_index + j.nq()]);
-        let local = j.placement.compose(&xj);
-        let pose = match b.parent {
-            Some(p) => ws.pose[p.0].compose(&local),
-            None => local,
-        };
-        if i == 0 {
-            ws.origin = pose.translation;
-        }
-        ws.pose[i] = pose;
-        let xw = Transform::new(pose.rotation, pose.translation - ws.origin);
-        j.kind.motion_subspace(&xj.rotation, &mut s);
-        let mut vj = Motion::zero();
-        for (k, col) in s.iter().take(j.nu()).enumerate() {
-            let c = xw.act_motion(col);
-            let idx = j.u_index + k;
-            let mut dst = ws.jac.column_mut(idx);
-            dst.fixed_rows_mut::<3>(0).copy_from(&c.angular);
-            dst.fixed_rows_mut::<3>(3).copy_from(&c.linear);
-            if let Some(u) = u {
-                vj += c.scale(u[idx]);
+        let parent = b.parent.map(|p| p.0);
+        // Joint rotation, pose and world-axes Jacobian columns. One-dof joints are
+        // specialised: no 3x3 product for the joint motion, one column.
+        let (pose, vj, rj) = match j.kind {
+            JointKind::Revolute { axis } => {
+                let (sn, cs) = q[j.q_index].sin_cos();
+                let rj = axis_angle_sc(&axis, sn, cs);
+                let pose = compose_rotation(parent.map(|p| &ws.pose[p]), &j.placement, &rj);
+                if i == 0 {
+                    ws.origin = pose.translation;
+                }
+                let w = pose.rotation * axis;
+                let c = Motion::new(w, (pose.translation - ws.origin).cross(&w));
+                let vj = write_column(ws, j.u_index, &c, u);
+                (pose, vj, rj)
             }
-        }
+            JointKind::Prismatic { axis } => {
+                let pose_joint = match parent {
+                    Some(p) => ws.pose[p].compose(&j.placement),
+                    None => j.placement,
+                };
+                let d = pose_joint.rotation * axis;
+                let pose = Transform::new(
+                    pose_joint.rotation,
+                    pose_joint.translation + d * q[j.q_index],
+                );
+                if i == 0 {
+                    ws.origin = pose.translation;
+                }
+                let c = Motion::new(Vec3::zeros(), d);
+                let vj = write_column(ws, j.u_index, &c, u);
+                (pose, vj, Mat3::identity())
+            }
+            _ => {
+                let xj = j.kind.transform(&q[j.q_index..j.q_index + j.nq()]);
+                let local = j.placement.compose(&xj);
+                let pose = match parent {
+                    Some(p) => ws.pose[p].compose(&local),
+                    None => local,
+                };
+                if i == 0 {
+                    ws.origin = pose.translation;
+                }
+                let xw = Transform::new(pose.rotation, pose.translation - ws.origin);
+                j.kind.motion_subspace(&xj.rotation, &mut s);
+                let mut vj = Motion::zero();
+                for (k, col) in s.iter().take(j.nu()).enumerate() {
+                    vj += write_column(ws, j.u_index + k, &xw.act_motion(col), u);
+                }
+                (pose, vj, xj.rotation)
+            }
+        };
+        ws.pose[i] = pose;
         let inertia = &b.inertia;
         let r = pose.rotation;
         let com = pose.act_point(&inertia.com);
@@ -74,20 +107,50 @@ fn positions_pass(model: &Model, ws: &mut Workspace, q: &[f64], u: Option<&[f64]
         ws.inertia_w[i] = SpatialInertia::from_com(
             inertia.mass,
             &(com - ws.origin),
-            &(r * inertia.inertia * r.transpose()),
+            &rotate_symmetric(&r, &inertia.inertia),
         );
         if let Some(u) = u {
-            let (v_parent, a_parent) = match b.parent {
-                Some(p) => (ws.vel[p.0], ws.acc0[p.0]),
+            let (v_parent, a_parent) = match parent {
+                Some(p) => (ws.vel[p], ws.acc0[p]),
                 None => (Motion::zero(), Motion::zero()),
             };
             let v = v_parent + vj;
             ws.vel[i] = v;
-            let cj = j.kind.bias(&xj.rotation, &u[j.u_index..j.u_index + j.nu()]);
-            let c = v.cross_motion(&vj) + xw.act_motion(&cj);
+            let mut c = v.cross_motion(&vj);
+            if let JointKind::Free = j.kind {
+                let cj = j.kind.bias(&rj, &u[j.u_index..j.u_index + j.nu()]);
+                let xw = Transform::new(pose.rotation, pose.translation - ws.origin);
+                c += xw.act_motion(&cj);
+            }
             ws.bias_acc[i] = c;
             ws.acc0[i] = a_parent + c;
         }
+    }
+}
+
+/// Pose of a joint's child frame, `parent ∘ placement ∘ (rj, 0)`, for a joint with a pure
+/// rotation `rj`.
+#[inline]
+fn compose_rotation(parent: Option<&Transform>, placement: &Transform, rj: &Mat3) -> Transform {
+    let r_local = placement.rotation * rj;
+    match parent {
+        Some(p) => Transform::new(
+            p.rotation * r_local,
+            p.rotation * placement.translation + p.translation,
+        ),
+        None => Transform::new(r_local, placement.translation),
+    }
+}
+
+/// Stores Jacobian column `idx`; returns its contribution `c u_idx` to the joint velocity.
+#[inline]
+fn write_column(ws: &mut Workspace, idx: usize, c: &Motion, u: Option<&[f64]>) -> Motion {
+    let mut dst = ws.jac.column_mut(idx);
+    dst.fixed_rows_mut::<3>(0).copy_from(&c.angular);
+    dst.fixed_rows_mut::<3>(3).copy_from(&c.linear);
+    match u {
+        Some(u) => c.scale(u[idx]),
+        None => Motion::zero(),
     }
 }
 

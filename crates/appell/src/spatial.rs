@@ -26,8 +26,42 @@ pub fn skew(a: &Vec3) -> Mat3 {
 #[inline]
 pub fn axis_angle(axis: &Vec3, angle: f64) -> Mat3 {
     let (s, c) = angle.sin_cos();
-    let k = skew(axis);
-    Mat3::identity() + k * s + k * k * (1.0 - c)
+    axis_angle_sc(axis, s, c)
+}
+
+/// [`axis_angle`] from the sine and cosine of the angle:
+/// $I + s\,[k]_\times + (1 - c)\,[k]_\times^2$ with $[k]_\times^2 = k k^T - |k|^2 I$, written out.
+#[inline]
+pub(crate) fn axis_angle_sc(k: &Vec3, s: f64, c: f64) -> Mat3 {
+    let t = 1.0 - c;
+    let (x, y, z) = (k.x, k.y, k.z);
+    let (sx, sy, sz) = (s * x, s * y, s * z);
+    let (tx, ty) = (t * x, t * y);
+    let (txy, txz, tyz) = (tx * y, tx * z, ty * z);
+    let n2 = x * x + y * y + z * z;
+    Mat3::new(
+        1.0 + t * (x * x - n2),
+        txy - sz,
+        txz + sy,
+        txy + sz,
+        1.0 + t * (y * y - n2),
+        tyz - sx,
+        txz - sy,
+        tyz + sx,
+        1.0 + t * (z * z - n2),
+    )
+}
+
+/// $R\,A\,R^T$ for a symmetric $A$ (only the upper triangle of the product is computed;
+/// the result is exactly symmetric).
+#[inline]
+pub(crate) fn rotate_symmetric(r: &Mat3, a: &Mat3) -> Mat3 {
+    let ra = r * a;
+    let e = |i: usize, j: usize| {
+        ra[(i, 0)] * r[(j, 0)] + ra[(i, 1)] * r[(j, 1)] + ra[(i, 2)] * r[(j, 2)]
+    };
+    let (xx, xy, xz, yy, yz, zz) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
+    Mat3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
 }
 
 /// Orientation from the paper's Cardan angles: $R = R_z(\gamma) R_y(\beta) R_x(\alpha)$
@@ -294,11 +328,26 @@ impl SpatialInertia {
     /// about it, all in the same coordinates.
     #[inline]
     pub fn from_com(mass: f64, com: &Vec3, inertia_com: &Mat3) -> Self {
-        let cx = skew(com);
+        // $-m [c]_\times^2 = m (|c|^2 I - c c^T)$, written out.
+        let h = com * mass;
+        let (x, y, z) = (com.x, com.y, com.z);
+        let (hx, hy, hz) = (h.x, h.y, h.z);
+        let (xy, xz, yz) = (-hx * y, -hx * z, -hy * z);
+        let parallel = Mat3::new(
+            hy * y + hz * z,
+            xy,
+            xz,
+            xy,
+            hx * x + hz * z,
+            yz,
+            xz,
+            yz,
+            hx * x + hy * y,
+        );
         Self {
             mass,
-            first_moment: com * mass,
-            rotational: inertia_com - cx * cx * mass,
+            first_moment: h,
+            rotational: inertia_com + parallel,
         }
     }
     /// The spatial momentum $I\,v$ of a motion.
