@@ -312,6 +312,12 @@ fn impossible_values_are_named() {
         ("[sower]\nrows = 0\n", "sower.rows"),
         ("[sower]\nrows = -3\n", "sower.rows"),
         ("[sower]\nsoil.depth = 0\n", "sower.soil.depth"),
+        ("[sower]\nsoil.footprint = -1\n", "sower.soil.footprint"),
+        (
+            "[tractor]\ntyre.patch_length = -0.1\n",
+            "tractor.tyre.patch_length",
+        ),
+        ("[tractor]\ndriveline_lock = -1\n", "tractor.driveline_lock"),
         (
             "[field]\nkind = \"paper-ploughed\"\ntrack = 0\n",
             "field.track",

@@ -166,7 +166,7 @@ pub enum ScenarioError {
         /// The key at fault (`field.track`, `field.path`, ...).
         key: String,
         /// The terrain's error.
-        source: TerrainError,
+        source: Box<TerrainError>,
     },
 }
 

@@ -565,6 +565,6 @@ fn terrain_error(ctx: &Ctx<'_>, cfg: &TerrainConfig, source: TerrainError) -> Sc
     ScenarioError::Terrain {
         file: ctx.file.to_path_buf(),
         key,
-        source,
+        source: Box::new(source),
     }
 }

@@ -154,7 +154,13 @@ impl V<'_> {
         }
         self.sub("lateral").magic(&t.lateral)?;
         self.positive("adhesion", t.adhesion)?;
-        self.positive("slip_speed", t.slip_speed)
+        self.positive("slip_speed", t.slip_speed)?;
+        self.non_negative("patch_length", t.patch_length)?;
+        // The tyre's own check, for anything added to it later.
+        t.validate().map_err(|k| {
+            self.ctx
+                .value_error(self.key(k), "out of range (TyreParams::validate)")
+        })
     }
 
     fn soil(&self, s: &SoilParams) -> R {
@@ -162,7 +168,8 @@ impl V<'_> {
         self.non_negative("stiffness", s.stiffness)?;
         self.non_negative("damping", s.damping)?;
         self.non_negative("draft", s.draft)?;
-        self.positive("draft_speed", s.draft_speed)
+        self.positive("draft_speed", s.draft_speed)?;
+        self.non_negative("footprint", s.footprint)
     }
 }
 
@@ -193,6 +200,7 @@ pub(crate) fn tractor(ctx: &Ctx<'_>, t: &TractorParams) -> R {
     v.non_negative("oscillation_damping", t.oscillation_damping)?;
     v.non_negative("governor_gain", t.governor_gain)?;
     v.positive("max_wheel_torque", t.max_wheel_torque)?;
+    v.non_negative("driveline_lock", t.driveline_lock)?;
     v.finite_all("hitch", &t.hitch)
 }
 
