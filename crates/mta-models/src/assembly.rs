@@ -151,12 +151,14 @@ impl Assembly {
             &t.tyre,
         );
         // Articulation: vertical hinge (driven), then the oscillation pin; the rear frame's
-        // origin is the hinge point.
+        // origin is the hinge point. The hinge axis points down so that ψ > 0 is the front
+        // half turned left relative to the rear (the rear turned right relative to the
+        // front): a left turn, centre of the circle at +Y.
         let hinge = [0.0, t.hinge_height];
         b.body("articulation", Inertia::zero());
         b.joint(
             "psi",
-            JointKind::Revolute { axis: Vec3::z() },
+            JointKind::Revolute { axis: -Vec3::z() },
             "front",
             "articulation",
             at(-f0[0], 0.0, hinge[1] - f0[1]),
@@ -270,7 +272,13 @@ impl Assembly {
             .map_or(0.0, |s| s.frame.mass + 2.0 * s.wheel.mass);
         let rr = rolling_coefficient(&t.tyre);
         let draft = config.sower.as_ref().map_or(0.0, |s| s.soil.draft);
-        let need = rr * (t.total_mass() + sower_mass) * g + draft;
+        // The need is the working speed's: none when the target is standstill, reversed when
+        // the assembly backs up.
+        let need = if config.speed == 0.0 {
+            0.0
+        } else {
+            (rr * (t.total_mass() + sower_mass) * g + draft) * config.speed.signum()
+        };
         let governor = SpeedGovernor::new(
             "governor",
             "front",
