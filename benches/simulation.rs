@@ -12,11 +12,12 @@
 //! | `sim_run/<model>` | `simulate` over 1 s with an observer that does nothing |
 //! | `sim_csv/<model>` | the same with `mta::csv_out::SimCsv` (energy + CSV formatting) into `io::sink()` |
 //!
-//! With `--bench`, a summary table follows (own timing, median of repeated runs): right-hand
+//! With `--bench`, a summary table follows (own timing, minimum of repeated runs): right-hand
 //! side evaluations per run and per second, wall time per simulated second, the cost of one
-//! right-hand side, and the driver's share of the run,
+//! right-hand side (at the run's final state), and the driver's share of the run,
 //! `1 − n_rhs · t_rhs / t_run` (everything that is not a right-hand side evaluation: step
-//! control, dense output, sampling, the extra evaluation of the model at every sample).
+//! control, dense output, sampling, the extra evaluation of the model at every sample); the
+//! last share also counts the one model evaluation per sample as right-hand side work.
 //! `MTA_BENCH_FILTER=<model,...>` restricts the models.
 
 use std::hint::black_box;
@@ -142,15 +143,16 @@ fn criterion_benches(c: &mut Criterion, cases: &[Case]) {
     }
 }
 
-/// Median wall time of `f` over repetitions filling about `budget`.
-fn median_time(budget: Duration, mut f: impl FnMut()) -> f64 {
+/// Minimum wall time of `f` over repetitions filling about `budget` (the minimum, not the
+/// median: on a loaded machine it is the estimate least disturbed by other processes).
+fn min_time(budget: Duration, mut f: impl FnMut()) -> f64 {
     let start = Instant::now();
     f();
     let once = start.elapsed().as_secs_f64().max(1e-9);
     let reps = ((budget.as_secs_f64() / once) as usize).clamp(5, 1_000_000);
     // Batch short calls so that one measurement lasts at least ~1 ms.
     let batch = ((1e-3 / once) as usize).max(1);
-    let mut times: Vec<f64> = (0..reps.div_ceil(batch))
+    let times: Vec<f64> = (0..reps.div_ceil(batch))
         .map(|_| {
             let t = Instant::now();
             for _ in 0..batch {
@@ -159,43 +161,45 @@ fn median_time(budget: Duration, mut f: impl FnMut()) -> f64 {
             t.elapsed().as_secs_f64() / batch as f64
         })
         .collect();
-    times.sort_by(f64::total_cmp);
-    times[times.len() / 2]
+    times.into_iter().fold(f64::INFINITY, f64::min)
 }
 
 fn summary(cases: &[Case]) {
     println!();
     println!(
-        "| model | nq | rhs evals / run | accepted steps | t_rhs (µs) | run, no-op observer (ms) | rhs evals / s | wall per simulated s (ms) | driver share | run with CSV observer (ms) |"
+        "| model | nq | rhs evals / run | accepted steps | samples | t_rhs (µs) | run, no-op observer (ms) | rhs evals / s | wall per simulated s (ms) | driver share | driver share without sample evaluations | run with CSV observer (ms) |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for case in cases {
-        let (mut sys, y, mut dy) = rhs_setup(case);
-        let t_rhs = median_time(Duration::from_millis(500), || {
-            sys.rhs(0.0, black_box(&y), &mut dy).unwrap();
+        let run = simulate(&case.model, &case.state, T_END, &options(), &mut nothing).expect("run");
+        let (stats, samples) = (run.stats, run.samples);
+        // The right-hand side at the final state of the run (moving, v != 0).
+        let (mut sys, _, mut dy) = rhs_setup(case);
+        let y = run.y.clone();
+        let t_rhs = min_time(Duration::from_millis(500), || {
+            sys.rhs(T_END, black_box(&y), &mut dy).unwrap();
             black_box(dy[0]);
         });
-        let stats = simulate(&case.model, &case.state, T_END, &options(), &mut nothing)
-            .expect("run")
-            .stats;
         let n = stats.rhs_evals;
-        let t_run = median_time(Duration::from_secs(2), || {
+        let t_run = min_time(Duration::from_secs(2), || {
             run_noop(case);
         });
-        let t_csv = median_time(Duration::from_secs(2), || {
+        let t_csv = min_time(Duration::from_secs(2), || {
             run_csv(case);
         });
         println!(
-            "| {} | {} | {} | {} | {:.2} | {:.2} | {:.3e} | {:.2} | {:.1} % | {:.2} |",
+            "| {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.3e} | {:.2} | {:.1} % | {:.1} % | {:.2} |",
             case.name,
             case.model.nq(),
             n,
             stats.accepted,
+            samples,
             t_rhs * 1e6,
             t_run * 1e3,
             n as f64 / t_run,
             t_run / T_END * 1e3,
             100.0 * (1.0 - n as f64 * t_rhs / t_run),
+            100.0 * (1.0 - (n + samples) as f64 * t_rhs / t_run),
             t_csv * 1e3,
         );
     }

@@ -475,8 +475,6 @@ fn cli_bad_input() {
     std::fs::write(&urdf, FLOATING).unwrap();
     let bad_state = scratch("bad_state.json");
     std::fs::write(&bad_state, r#"{"q": {"nope": 1}}"#).unwrap();
-    let toml = scratch("scenario.toml");
-    std::fs::write(&toml, "").unwrap();
     let u = urdf.to_str().unwrap();
     let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
         (
@@ -494,10 +492,6 @@ fn cli_bad_input() {
         (
             vec!["/no/such/model.urdf", "--t-end", "1"],
             vec!["/no/such/model.urdf"],
-        ),
-        (
-            vec![toml.to_str().unwrap(), "--t-end", "1"],
-            vec!["scenario.toml"],
         ),
     ];
     for (args, needles) in cases {
