@@ -355,3 +355,69 @@ fn bad_scenarios_exit_2_with_one_line() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Every key of the resolved scenarios (and of the iso8608 and csv fields) has a row in the
+/// "Scenario files" section of docs/models.md, and its default there is the preset's value.
+#[test]
+fn docs_list_every_key_with_its_default() {
+    use mta_models::scenario::Scenario;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let docs = std::fs::read_to_string(root.join("docs/models.md")).unwrap();
+    let none: [&str; 0] = [];
+    let mut tables = vec![
+        Scenario::load(root.join("scenarios/assembly-seedbed.toml"), &none)
+            .unwrap()
+            .to_json(),
+    ];
+    for text in [
+        "[field]\nkind = \"iso8608\"\nclass = \"C\"\nspacing = 0.05\n",
+        "[field]\nkind = \"flat\"\n",
+    ] {
+        tables.push(
+            Scenario::load_str(text, Path::new("t.toml"), root, &none)
+                .unwrap()
+                .to_json(),
+        );
+    }
+    fn leaves(prefix: &str, v: &Value, out: &mut Vec<(String, Value)>) {
+        match v.as_object() {
+            Some(m) => m.iter().for_each(|(k, x)| {
+                let p = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                leaves(&p, x, out)
+            }),
+            None => out.push((prefix.to_string(), v.clone())),
+        }
+    }
+    let mut keys = Vec::new();
+    leaves("", &tables[0], &mut keys);
+    for t in &tables[1..] {
+        leaves("field", &t["field"], &mut keys);
+    }
+    keys.push(("field.path".into(), Value::Null));
+    for (key, value) in keys {
+        let row = docs
+            .lines()
+            .find(|l| l.starts_with(&format!("| `{key}` |")))
+            .unwrap_or_else(|| panic!("docs/models.md has no row for `{key}`"));
+        let default = row.split('|').nth(3).unwrap().trim();
+        match &value {
+            Value::Number(n) => {
+                if let Ok(d) = default.parse::<f64>() {
+                    let n = n.as_f64().unwrap();
+                    if !key.starts_with("field.") || key == "field.height" {
+                        assert_eq!(d, n, "{key}: docs say {default}, preset {n}");
+                    }
+                }
+            }
+            Value::String(s) if !key.starts_with("field.") => {
+                assert_eq!(default, format!("`\"{s}\"`"), "{key}");
+            }
+            Value::Bool(b) => assert_eq!(default, b.to_string(), "{key}"),
+            _ => {}
+        }
+    }
+}
