@@ -6,5 +6,6 @@ pub mod classic;
 pub mod csv_out;
 pub mod error;
 pub mod inspect;
+pub mod plot;
 pub mod scenario_cmd;
 pub mod state_file;
