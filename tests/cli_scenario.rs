@@ -421,3 +421,40 @@ fn docs_list_every_key_with_its_default() {
         }
     }
 }
+
+/// A run that fails (here: fixed-step RK4 with a step of 0.1 s, unstable on the tyres'
+/// 42 rad/s wheel-hop mode) exits 2 with one line, keeps the rows computed so far complete,
+/// and writes no summary.
+#[test]
+fn a_failing_run_keeps_its_rows_and_writes_no_summary() {
+    let out = temp_dir("fail");
+    // A summary of an earlier run in the same directory must not survive.
+    std::fs::write(out.join("summary.json"), "{}").unwrap();
+    let o = mta(&[
+        "simulate",
+        "scenarios/tractor-seedbed.toml",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "run.method=rk4",
+        "--set",
+        "run.sample_rate=1",
+        "--set",
+        "run.max_step=0.1",
+        "--set",
+        "run.duration=30",
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("simulation failed"), "{err}");
+    assert!(err.contains("tractor-seedbed.toml"), "{err}");
+    let (head, rows) = header(&out);
+    assert_eq!(head[0], "t");
+    assert!(!rows.is_empty() && rows.len() < 31, "{}", rows.len());
+    assert!(rows.iter().all(|r| r.len() == head.len()));
+    assert!(!out.join("summary.json").exists());
+    assert!(!out.join("summary.json.tmp").exists());
+    std::fs::remove_dir_all(&out).ok();
+}

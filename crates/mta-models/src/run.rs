@@ -48,13 +48,18 @@ pub fn run(
     options: &RunOptions,
     mut on_row: impl FnMut(f64, &[f64]) -> ControlFlow<()>,
 ) -> Result<RunSummary, IntegrateError<DynamicsError>> {
+    let mut settings = Settings::default()
+        .rtol(options.rtol)
+        .atol(options.atol)
+        .max_step(options.max_step)
+        .max_steps(50_000_000);
+    if options.method == Method::Rk4 {
+        // Fixed step: the largest step, at most a tenth of the sample interval.
+        settings = settings.initial_step(options.max_step.min(0.1 / options.sample_rate));
+    }
     let sim = SimOptions {
         method: options.method,
-        settings: Settings::default()
-            .rtol(options.rtol)
-            .atol(options.atol)
-            .max_step(options.max_step)
-            .max_steps(50_000_000),
+        settings,
         sample_rate: Some(options.sample_rate),
         switch_partitions: true,
     };
