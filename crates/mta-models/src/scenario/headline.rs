@@ -1,5 +1,5 @@
-//! Headline figures of a run, computed from its time series with the [`ride`](crate::ride)
-//! module: speed, yaw, roll and pitch oscillation, vertical vibration (RMS, ISO 2631 $W_k$
+//! Headline figures of a run, computed from its time series with the
+//! [ride module](crate::ride): speed, yaw, roll and pitch oscillation, vertical vibration (RMS, ISO 2631 $W_k$
 //! RMS, VDV, PSD peaks above 10 Hz), dynamic radii, tyre forces, wheel spin, lift-off.
 //!
 //! Everything is measured on the *window* after the settling time; the ISO 2631-1 $W_k$
