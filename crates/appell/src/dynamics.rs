@@ -74,23 +74,66 @@ pub fn crba<'w>(model: &Model, ws: &'w mut Workspace) -> &'w nalgebra::DMatrix<f
             ws.composite[p.0] += ci;
         }
     }
-    for i in 0..nb {
-        let j = &model.bodies[i].joint;
+    // Bodies 0..chain_len form a chain from the world in body order (each body's parent is
+    // the previous body): the ancestor columns of such a body are all columns up to its own,
+    // one contiguous range, with no walk up the tree.
+    let chain_len = model
+        .bodies
+        .iter()
+        .enumerate()
+        .take_while(|(i, b)| match b.parent {
+            None => *i == 0,
+            Some(p) => p.0 + 1 == *i,
+        })
+        .count();
+    let nu = ws.mass.nrows();
+    let jac = ws.jac.as_slice();
+    let mass = ws.mass.as_mut_slice();
+    for (i, b) in model.bodies.iter().enumerate() {
+        let j = &b.joint;
+        let ic = &ws.composite[i];
         for k in j.u_index..j.u_index + j.nu() {
-            let f = ws.composite[i].mul_motion(&jac_col(ws, k));
-            let mut a = Some(crate::BodyId(i));
-            while let Some(anc) = a {
-                let ja = &model.bodies[anc.0].joint;
-                for l in ja.u_index..ja.u_index + ja.nu() {
-                    let mlk = jac_col(ws, l).dot(&f);
-                    ws.mass[(l, k)] = mlk;
-                    ws.mass[(k, l)] = mlk;
+            let f = ic.mul_motion(&motion_at(jac, k));
+            let f = [
+                f.angular.x,
+                f.angular.y,
+                f.angular.z,
+                f.linear.x,
+                f.linear.y,
+                f.linear.z,
+            ];
+            // Own and ancestor columns: M[l, k] = J_l . (I^c_i J_k), both triangles.
+            let mut a = i;
+            loop {
+                let anc = &model.bodies[a];
+                let ja = &anc.joint;
+                let l0 = if a < chain_len { 0 } else { ja.u_index };
+                for l in l0..ja.u_index + ja.nu() {
+                    let c = &jac[6 * l..6 * l + 6];
+                    let mlk = c[0] * f[0]
+                        + c[1] * f[1]
+                        + c[2] * f[2]
+                        + c[3] * f[3]
+                        + c[4] * f[4]
+                        + c[5] * f[5];
+                    mass[k * nu + l] = mlk;
+                    mass[l * nu + k] = mlk;
                 }
-                a = model.bodies[anc.0].parent;
+                match anc.parent {
+                    Some(p) if a >= chain_len => a = p.0,
+                    _ => break,
+                }
             }
         }
     }
     &ws.mass
+}
+
+/// Column `k` of a column-major 6 × nu Jacobian slice.
+#[inline]
+fn motion_at(jac: &[f64], k: usize) -> Motion {
+    let c = &jac[6 * k..6 * k + 6];
+    Motion::new(Vec3::new(c[0], c[1], c[2]), Vec3::new(c[3], c[4], c[5]))
 }
 
 /// Recursive Newton–Euler pass on the current kinematics: joint forces for accelerations
