@@ -579,9 +579,7 @@ fn reduced_with_u(
         return Ok(());
     }
     red.tmp.gemv(-1.0, &ws.mass, &red.w, 1.0);
-    red.mg.gemm(1.0, &ws.mass, &red.gmat, 0.0);
-    red.gmat.tr_mul_to(&red.mg, &mut red.mred);
-    red.gmat.tr_mul_to(&red.tmp, &mut red.fred);
+    project(&ws.mass, red);
     red.vdot.copy_from(&red.fred);
     let mut l = std::mem::replace(&mut red.mg, DMatrix::zeros(0, 0));
     // Factor the reduced mass matrix in a copy (mred stays readable).
@@ -603,6 +601,40 @@ fn reduced_with_u(
     red.udot.copy_from(&red.w);
     red.udot.gemv(1.0, &red.gmat, &red.vdot, 1.0);
     Ok(())
+}
+
+/// $\tilde M = G^T M G$ (into `mred`, via `mg` = $M G$) and $\tilde F = G^T$ `tmp` (into
+/// `fred`), using the structure of $G$: its row of an independent velocity is a unit row,
+/// only the $m$ dependent rows are dense. Costs $O(n_u n_v (1 + m))$ instead of the dense
+/// $O(n_u^2 n_v)$, and allocates nothing (a dense `gemm` of this size packs through a heap
+/// buffer).
+fn project(mass: &DMatrix<f64>, red: &mut Reduced) {
+    let nu = mass.nrows();
+    let (g, mg) = (&red.gmat, &mut red.mg);
+    for (j, &cj) in red.indep.iter().enumerate() {
+        for i in 0..nu {
+            let mut s = mass[(i, cj)];
+            for &d in &red.dep {
+                s += mass[(i, d)] * g[(d, j)];
+            }
+            mg[(i, j)] = s;
+        }
+    }
+    for (i, &ci) in red.indep.iter().enumerate() {
+        for j in 0..=i {
+            let mut s = mg[(ci, j)];
+            for &d in &red.dep {
+                s += g[(d, i)] * mg[(d, j)];
+            }
+            red.mred[(i, j)] = s;
+            red.mred[(j, i)] = s;
+        }
+        let mut f = red.tmp[ci];
+        for &d in &red.dep {
+            f += g[(d, i)] * red.tmp[d];
+        }
+        red.fred[i] = f;
+    }
 }
 
 fn chol_view(a: &mut nalgebra::DMatrixViewMut<'_, f64>) -> bool {

@@ -309,10 +309,11 @@ fn straight_running_on_the_seedbed_keeps_yaw_small() {
         "seedbed: max |yaw| tractor {tractor_yaw:.2e} rad, sower {sower_yaw:.2e} rad; max |roll| \
          front {roll:.2e}, rear {rear_roll:.2e}, sower {sower_roll:.2e}; max |pitch| {pitch:.2e}"
     );
-    // Tractor: psi = 0 makes both half-frames one yaw-rigid body with two parallel
-    // no-side-slip edges 2.86 m apart, which leaves no yaw freedom at first order; the field's
-    // roll and pitch could enter at second order (roll x pitch ~ 1e-5 rad here) but only as
-    // an oscillation about zero. Measured: ~2e-10 rad. 1e-6 rad, ten times below
+    // Tractor: both axles' no-side-slip conditions act along horizontal directions and sit
+    // on bodies that are yaw-rigid to each other at psi = 0 (the rear one on the articulation
+    // body, before the oscillation pin's roll), 2.86 m apart: no yaw freedom at first order.
+    // The field's roll and pitch could enter at second order (roll x pitch ~ 1e-5 rad here),
+    // as an oscillation about zero. Measured: ~2e-10 rad. 1e-6 rad, ten times below
     // roll x pitch, catches any first-order coupling.
     assert!(
         tractor_yaw < 1e-6,

@@ -1,0 +1,107 @@
+//! The assembly's right-hand side allocates nothing: a counting global allocator around
+//! `reduced_dynamics` (and `MultibodySystem::rhs`) of the tractor with the sower on the
+//! paper's seedbed, on a prepared workspace, with both lateral models (no-side-slip
+//! constraints, Magic Formula side forces), over many states of a real run (wheels loaded,
+//! unloaded, partition as chosen there).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::ops::ControlFlow;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use appell::integrate::{OdeSystem, Settings};
+use appell::reduced::reduced_dynamics;
+use appell::simulation::{Method, MultibodySystem, SimOptions, simulate};
+use appell::{Model, Workspace};
+use mta_models::assembly::{Assembly, AssemblyConfig};
+use mta_models::params::{LateralModel, SowerParams, TractorParams};
+use mta_models::terrain::{HeightField, PaperField};
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn check(lateral: LateralModel) {
+    let mut tractor = TractorParams::khtz_242k();
+    tractor.lateral = lateral;
+    let field: Arc<dyn HeightField> =
+        Arc::new(PaperField::Seedbed.two_track(tractor.track).unwrap());
+    let config = AssemblyConfig {
+        tractor,
+        sower: Some(SowerParams::vega_8_profi()),
+        speed: 2.8,
+    };
+    let a = Assembly::build(&config, Arc::clone(&field)).unwrap();
+    let mut start = a.initial_state(&*field).unwrap();
+    // Raised by 5 cm: the first samples have wheels in the air.
+    start.q[a.model.q_index("front.z").unwrap()] += 0.05;
+    // States (q, v) along 2 s of a run, with the partition in use at each.
+    let mut states: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
+    let sim = SimOptions {
+        method: Method::Dopri5,
+        settings: Settings::default().rtol(1e-6).atol(1e-8).max_step(0.01),
+        sample_rate: Some(20.0),
+        switch_partitions: true,
+    };
+    let mut obs = |_: &Model, _: &Workspace, t: f64, q: &[f64], _: &[f64], v: &[f64]| {
+        states.push((t, q.to_vec(), v.to_vec()));
+        ControlFlow::Continue(())
+    };
+    simulate(&a.model, &start, 2.0, &sim, &mut obs).unwrap();
+    assert!(states.len() > 30);
+
+    let m = &a.model;
+    let mut ws = Workspace::new(m);
+    let (t0, q0, v0) = &states[0];
+    reduced_dynamics(m, &mut ws, *t0, q0, v0, None).unwrap();
+    let mut sys = MultibodySystem::new(m);
+    let mut y: Vec<f64> = q0.iter().chain(v0).copied().collect();
+    let mut dy = vec![0.0; y.len()];
+    sys.rhs(*t0, &y, &mut dy).unwrap();
+
+    let before = ALLOCS.load(Ordering::SeqCst);
+    let mut acc = 0.0;
+    for _ in 0..10 {
+        for (t, q, v) in &states {
+            let vdot = reduced_dynamics(m, &mut ws, *t, q, v, None).unwrap();
+            acc += vdot[0];
+            y[..q.len()].copy_from_slice(q);
+            y[q.len()..].copy_from_slice(v);
+            sys.rhs(*t, &y, &mut dy).unwrap();
+            acc += dy[0];
+        }
+    }
+    let after = ALLOCS.load(Ordering::SeqCst);
+    assert!(acc.is_finite());
+    assert_eq!(
+        after - before,
+        0,
+        "{lateral:?}: the right-hand side allocated {} times over {} evaluations",
+        after - before,
+        20 * states.len()
+    );
+}
+
+// One test: the allocation counter is global, and a second test running in parallel would
+// count the harness's allocations on its thread.
+#[test]
+fn rhs_is_allocation_free() {
+    check(LateralModel::Constraint);
+    check(LateralModel::MagicFormula);
+}
