@@ -295,7 +295,7 @@ pub fn aba_current(model: &Model, ws: &mut Workspace, tau: &[f64]) -> Result<(),
     for i in (0..nb).rev() {
         let nu = model.bodies[i].joint.nu();
         let ok = match nu {
-            1 => aba_backward::<1>(model, ws, i, tau),
+            1 => aba_backward_1(model, ws, i, tau),
             3 => aba_backward::<3>(model, ws, i, tau),
             6 => aba_backward::<6>(model, ws, i, tau),
             _ => unreachable!("joints have 1, 3 or 6 velocities"),
@@ -310,12 +310,108 @@ pub fn aba_current(model: &Model, ws: &mut Workspace, tau: &[f64]) -> Result<(),
     for i in 0..nb {
         let nu = model.bodies[i].joint.nu();
         match nu {
-            1 => aba_forward::<1>(model, ws, i, a_world),
+            1 => aba_forward_1(model, ws, i, a_world),
             3 => aba_forward::<3>(model, ws, i, a_world),
             _ => aba_forward::<6>(model, ws, i, a_world),
         }
     }
     Ok(())
+}
+
+#[inline]
+fn arr6_motion(m: &Motion) -> [f64; 6] {
+    [
+        m.angular.x,
+        m.angular.y,
+        m.angular.z,
+        m.linear.x,
+        m.linear.y,
+        m.linear.z,
+    ]
+}
+
+#[inline]
+fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
+}
+
+/// [`aba_backward`] for a one-dof joint, written out on arrays: $U = I^A s$ and $I^A c$ in
+/// one sweep over the columns of $I^A$, and the articulated inertia passed to the parent,
+/// $I^A - U U^T / D$, added into the parent's without a temporary.
+#[inline]
+fn aba_backward_1(model: &Model, ws: &mut Workspace, i: usize, tau: &[f64]) -> bool {
+    let b = &model.bodies[i];
+    let k = b.joint.u_index;
+    let s: [f64; 6] = {
+        let c = ws.jac.column(k);
+        [c[0], c[1], c[2], c[3], c[4], c[5]]
+    };
+    let cb = arr6_motion(&ws.bias_acc[i]);
+    let (head, tail) = ws.art.split_at_mut(i);
+    let ia: &[f64] = tail[0].as_slice();
+    let mut u = [0.0; 6];
+    let mut ic = [0.0; 6];
+    for col in 0..6 {
+        let x = &ia[6 * col..6 * col + 6];
+        for r in 0..6 {
+            u[r] += x[r] * s[col];
+            ic[r] += x[r] * cb[col];
+        }
+    }
+    let d = dot6(&s, &u);
+    if !(d > 0.0 && d.is_finite()) {
+        return false;
+    }
+    let dinv = 1.0 / d;
+    let p = ws.pa[i];
+    let pv = [
+        p.angular.x,
+        p.angular.y,
+        p.angular.z,
+        p.linear.x,
+        p.linear.y,
+        p.linear.z,
+    ];
+    let uu = tau[k] - dot6(&s, &pv);
+    ws.aba_uu[k] = uu;
+    ws.aba_u.column_mut(k).copy_from_slice(&u);
+    ws.aba_dinv[i][(0, 0)] = dinv;
+    if let Some(parent) = b.parent {
+        let ud = u.map(|x| x * dinv);
+        let art_p = head[parent.0].as_mut_slice();
+        for col in 0..6 {
+            let x = &ia[6 * col..6 * col + 6];
+            let y = &mut art_p[6 * col..6 * col + 6];
+            for r in 0..6 {
+                y[r] += x[r] - ud[r] * u[col];
+            }
+        }
+        // p + (I^A - U U^T / D) c + U u / D
+        let coef = uu - dot6(&u, &cb);
+        let f: [f64; 6] = std::array::from_fn(|r| pv[r] + ic[r] + ud[r] * coef);
+        ws.pa[parent.0] += Force::new(Vec3::new(f[0], f[1], f[2]), Vec3::new(f[3], f[4], f[5]));
+    }
+    true
+}
+
+/// [`aba_forward`] for a one-dof joint.
+#[inline]
+fn aba_forward_1(model: &Model, ws: &mut Workspace, i: usize, a_world: Motion) {
+    let b = &model.bodies[i];
+    let k = b.joint.u_index;
+    let a_parent = match b.parent {
+        Some(p) => ws.acc[p.0],
+        None => a_world,
+    };
+    let a = a_parent + ws.bias_acc[i];
+    let av = arr6_motion(&a);
+    let u = ws.aba_u.column(k);
+    let ua =
+        u[0] * av[0] + u[1] * av[1] + u[2] * av[2] + u[3] * av[3] + u[4] * av[4] + u[5] * av[5];
+    let qdd = ws.aba_dinv[i][(0, 0)] * (ws.aba_uu[k] - ua);
+    ws.udot[k] = qdd;
+    let s = jac_col(ws, k);
+    ws.acc[i] = a + s.scale(qdd);
 }
 
 fn aba_backward<const N: usize>(model: &Model, ws: &mut Workspace, i: usize, tau: &[f64]) -> bool {

@@ -359,15 +359,26 @@ impl SpatialInertia {
         }
     }
     /// The 6×6 matrix (angular rows and columns first).
+    #[inline]
     pub fn to_matrix(&self) -> Matrix6<f64> {
-        let hx = skew(&self.first_moment);
-        let mut out = Matrix6::zeros();
-        out.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rotational);
-        out.fixed_view_mut::<3, 3>(0, 3).copy_from(&hx);
-        out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-hx));
-        out.fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&(Mat3::identity() * self.mass));
-        out
+        let i = &self.rotational;
+        let (x, y, z) = (
+            self.first_moment.x,
+            self.first_moment.y,
+            self.first_moment.z,
+        );
+        let m = self.mass;
+        // Column-major: [I_O, [h]x; -[h]x, m 1] = [I_O, [h]x; [h]x^T, m 1].
+        #[rustfmt::skip]
+        let cols = [
+            i[(0, 0)], i[(1, 0)], i[(2, 0)], 0.0, -z, y,
+            i[(0, 1)], i[(1, 1)], i[(2, 1)], z, 0.0, -x,
+            i[(0, 2)], i[(1, 2)], i[(2, 2)], -y, x, 0.0,
+            0.0, z, -y, m, 0.0, 0.0,
+            -z, 0.0, x, 0.0, m, 0.0,
+            y, -x, 0.0, 0.0, 0.0, m,
+        ];
+        Matrix6::from_column_slice(&cols)
     }
 }
 
