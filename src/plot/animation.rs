@@ -3,11 +3,13 @@
 use std::ops::Range;
 use std::path::Path;
 
+use plotters::chart::SeriesLabelPosition;
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::figure::{Sizes, text_width};
+use super::text::FixedText;
 use super::ticks::{LinearFormat, linear_ticks};
 use super::{
     FONT, Frame, PALETTE, PlotError, backend_error, check_size, create_parent, ensure_font,
@@ -50,9 +52,9 @@ pub fn animation(
     }
     ensure_font()?;
     create_parent(path)?;
-    let root = BitMapBackend::gif(path, size, delay_ms)
-        .map_err(|e| backend_error(path, e))?
-        .into_drawing_area();
+    let root =
+        FixedText(BitMapBackend::gif(path, size, delay_ms).map_err(|e| backend_error(path, e))?)
+            .into_drawing_area();
     let plan = Plan::new(&root, frames).map_err(|e| backend_error(path, e))?;
     for frame in frames {
         plan.draw(&root, frame)
@@ -225,6 +227,10 @@ struct Axis {
     centre: f64,
     /// Width of the window, m.
     width: f64,
+    /// Width needed by the data, m (`width` may be larger for equal scales).
+    data_width: f64,
+    /// Share of the extra width (`width - data_width`) placed below the data.
+    low_share: f64,
 }
 
 impl Axis {
@@ -241,15 +247,19 @@ impl Axis {
                 follow: false,
                 centre: 0.0,
                 width: 1.0,
+                data_width: 1.0,
+                low_share: 0.5,
             };
         };
         let span = hi - lo;
         let follow = span > 2.0 * widest && span > 1e-9;
-        let width = if follow { widest } else { span };
+        let width = (1.15 * if follow { widest } else { span }).max(0.5);
         Self {
             follow,
             centre: 0.5 * (lo + hi),
-            width: (1.15 * width).max(0.5),
+            width,
+            data_width: width,
+            low_share: 0.5,
         }
     }
 
@@ -258,7 +268,8 @@ impl Axis {
             (true, Some((lo, hi))) => 0.5 * (lo + hi),
             _ => self.centre,
         };
-        (c - 0.5 * self.width)..(c + 0.5 * self.width)
+        let start = c - 0.5 * self.data_width - self.low_share * (self.width - self.data_width);
+        start..(start + self.width)
     }
 }
 
@@ -284,7 +295,7 @@ impl Plan {
         frames: &[Frame],
     ) -> DrawResult<Self, DB> {
         let (w, h) = root.dim_in_pixel();
-        let sizes = Sizes::for_picture(w / 2, h);
+        let sizes = Sizes::for_picture(w, h);
         let scale = sizes.tick / 15.0;
         let n_labels = (
             (f64::from(w / 2) / (100.0 * scale)).round().clamp(3.0, 8.0) as usize,
@@ -294,7 +305,9 @@ impl Plan {
         let mut views = [View::Behind, View::Side].map(|view| {
             let extents: Vec<Extent> = frames.iter().map(|f| extent(view, f)).collect();
             let h = Axis::new(extents.iter().map(|e| e.h));
-            let v = Axis::new(extents.iter().map(|e| e.v));
+            let mut v = Axis::new(extents.iter().map(|e| e.v));
+            // Spare height mostly above the bodies, the ground low in the picture.
+            v.low_share = 0.2;
             // Room for the widest vertical tick label of any frame.
             let mut widest = text_width("-0.00", sizes.tick);
             for e in &extents {
@@ -427,6 +440,21 @@ impl ViewPlan {
                 for piece in clip_polyline(&right, &rect) {
                     chart.draw_series(LineSeries::new(piece, right_style))?;
                 }
+                // A legend telling the two profiles apart (drawn after the bodies).
+                let len = (2.0 * sizes.legend) as i32;
+                for (name, style, line) in [
+                    ("ground, left track", left_style, &left),
+                    ("ground, right track", right_style, &right),
+                ] {
+                    if !line.is_empty() {
+                        chart
+                            .draw_series(LineSeries::new(Vec::<(f64, f64)>::new(), style))?
+                            .label(name)
+                            .legend(move |(x, y)| {
+                                PathElement::new(vec![(x, y), (x + len, y)], style)
+                            });
+                    }
+                }
             }
         }
         for (i, body) in frame.bodies.iter().enumerate() {
@@ -442,6 +470,17 @@ impl ViewPlan {
             let mut outline = pts;
             outline.push(outline[0]);
             chart.draw_series(LineSeries::new(outline, colour.stroke_width(sizes.line)))?;
+        }
+        if view == View::Side && !(frame.ground_left.is_empty() && frame.ground_right.is_empty()) {
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::LowerRight)
+                .margin(sizes.margin * 0.5)
+                .legend_area_size((2.5 * sizes.legend) as u32)
+                .label_font((FONT, sizes.legend).into_font())
+                .background_style(WHITE.mix(0.85))
+                .border_style(RGBColor(150, 150, 150))
+                .draw()?;
         }
         Ok(())
     }

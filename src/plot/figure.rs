@@ -4,13 +4,14 @@ use std::path::Path;
 
 use plotters::chart::SeriesLabelPosition;
 use plotters::coord::Shift;
-use plotters::coord::combinators::IntoLogRange;
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
+use super::text::FixedText;
 use super::ticks::{
-    LinearFormat, finite_range, format_log, linear_range, linear_ticks, log_range, log_ticks,
+    LinearFormat, LogAxis, finite_range, format_log, linear_range, linear_ticks, log_range,
+    log_ticks,
 };
 use super::{
     FONT, PALETTE, Panel, PlotError, backend_error, check_size, create_parent, ensure_font,
@@ -47,7 +48,7 @@ pub fn figure(
         draw_figure(&root, title, panels).map_err(|e| backend_error(path, e))?;
         root.present().map_err(|e| backend_error(path, e))
     } else {
-        let root = BitMapBackend::new(path, size).into_drawing_area();
+        let root = FixedText(BitMapBackend::new(path, size)).into_drawing_area();
         draw_figure(&root, title, panels).map_err(|e| backend_error(path, e))?;
         root.present().map_err(|e| backend_error(path, e))
     }
@@ -71,7 +72,7 @@ impl Sizes {
     /// Sizes for a picture of `w` x `h` pixels: readable at 800 x 600 and scaled with the
     /// smaller side.
     pub(crate) fn for_picture(w: u32, h: u32) -> Self {
-        let s = (f64::from(w.min(h)) / 700.0).clamp(0.6, 2.5);
+        let s = (f64::from(w.min(h)) / 700.0).clamp(0.8, 2.5);
         Self {
             title: 24.0 * s,
             caption: 19.0 * s,
@@ -180,7 +181,7 @@ fn draw_panel<DB: DrawingBackend>(
             .into_iter()
             .map(format_log)
             .collect();
-        let mut chart = builder_for(&labels).build_cartesian_2d(x_range, y_range.log_scale())?;
+        let mut chart = builder_for(&labels).build_cartesian_2d(x_range, LogAxis::new(y_range))?;
         let y_formatter = |v: &f64| format_log(*v);
         fill(
             &mut chart,
@@ -255,11 +256,11 @@ where
         for run in rest {
             chart.draw_series(LineSeries::new(run.iter().copied(), style))?;
         }
-        // A lone point between gaps draws no line: mark it.
+        // A lone point between gaps (or a run that stays at one point) draws no line: mark it.
         let dot = (sizes.line + 1).max(2);
         chart.draw_series(
             runs.iter()
-                .filter(|r| r.len() == 1)
+                .filter(|r| r.iter().all(|p| *p == r[0]))
                 .map(|r| Circle::new(r[0], dot, style.filled())),
         )?;
     }

@@ -16,6 +16,7 @@ use plotters::style::{FontStyle, RGBColor};
 
 mod animation;
 mod figure;
+mod text;
 mod ticks;
 
 pub use animation::animation;

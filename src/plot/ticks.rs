@@ -2,8 +2,7 @@
 
 use std::ops::Range;
 
-use plotters::coord::combinators::{IntoLogRange, LogCoord};
-use plotters::coord::ranged1d::Ranged;
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::coord::types::RangedCoordf64;
 
 /// The range of the finite values of `values` (`None` when there are none).
@@ -58,10 +57,80 @@ pub(crate) fn linear_ticks(range: &Range<f64>, n: usize) -> Vec<f64> {
     RangedCoordf64::from(range.clone()).key_points(n)
 }
 
-/// The tick positions plotters draws on a logarithmic axis over `range` with at most `n`
-/// labels.
+/// Ticks of a logarithmic axis over `range` (positive), at most `n` of them: at 1, 2, 5 or
+/// 1, 3 times the powers of ten, or the powers of ten (every k-th when there are many decades);
+/// ticks of a linear axis when the range is too narrow for two of those.
 pub(crate) fn log_ticks(range: &Range<f64>, n: usize) -> Vec<f64> {
-    LogCoord::from(range.clone().log_scale()).key_points(n)
+    let (lo, hi) = (range.start.min(range.end), range.start.max(range.end));
+    if n == 0 || lo.is_nan() || lo <= 0.0 || !hi.is_finite() {
+        return Vec::new();
+    }
+    let e0 = lo.log10().floor() as i32;
+    let e1 = hi.log10().ceil() as i32;
+    let within = |v: f64| v >= lo * (1.0 - 1e-9) && v <= hi * (1.0 + 1e-9);
+    let with_mantissas = |m: &[f64], every: i32| -> Vec<f64> {
+        (e0..=e1)
+            .filter(|e| (e - e0) % every == 0)
+            .flat_map(|e| m.iter().map(move |m| m * 10f64.powi(e)))
+            .filter(|v| within(*v))
+            .collect()
+    };
+    for m in [&[1.0, 2.0, 5.0][..], &[1.0, 3.0][..], &[1.0][..]] {
+        let ticks = with_mantissas(m, 1);
+        if ticks.len() <= n {
+            if ticks.len() >= 2 {
+                return ticks;
+            }
+            // Narrow: a linear axis's ticks read better.
+            let linear = linear_ticks(&(lo..hi), n);
+            return if linear.len() >= ticks.len() {
+                linear
+            } else {
+                ticks
+            };
+        }
+    }
+    let decades = (e1 - e0 + 1) as usize;
+    let every = decades.div_ceil(n.max(1)).max(1) as i32;
+    with_mantissas(&[1.0], every)
+}
+
+/// A logarithmic axis over a positive range, with the ticks of [`log_ticks`].
+#[derive(Debug, Clone)]
+pub(crate) struct LogAxis {
+    range: Range<f64>,
+    ln: (f64, f64),
+}
+
+impl LogAxis {
+    /// The axis over `range` (positive, non-empty, as made by [`log_range`]).
+    pub(crate) fn new(range: Range<f64>) -> Self {
+        let ln = (range.start.ln(), range.end.ln());
+        Self { range, ln }
+    }
+}
+
+impl Ranged for LogAxis {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        let span = self.ln.1 - self.ln.0;
+        let f = if *value > 0.0 && span > 0.0 {
+            ((value.ln() - self.ln.0) / span).clamp(-10.0, 11.0)
+        } else {
+            0.0
+        };
+        limit.0 + (f64::from(limit.1 - limit.0) * f + 1e-3).floor() as i32
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        log_ticks(&self.range, hint.max_num_points())
+    }
+
+    fn range(&self) -> Range<f64> {
+        self.range.clone()
+    }
 }
 
 /// Formats the tick labels of a linear axis with one number of decimals for all of them: the
@@ -189,6 +258,30 @@ mod tests {
         assert_eq!(format_log(2.5), "2.5");
         assert_eq!(format_log(1e-5), "1e-5");
         assert_eq!(format_log(3e6), "3e6");
+    }
+
+    #[test]
+    fn log_tick_choice() {
+        assert_eq!(log_ticks(&(0.04..1.1), 8), vec![0.05, 0.1, 0.2, 0.5, 1.0]);
+        assert_eq!(
+            log_ticks(&(1e-3..1e3), 8),
+            vec![1e-3, 1e-2, 0.1, 1.0, 10.0, 100.0, 1e3]
+        );
+        let many = log_ticks(&(1e-12..1e12), 6);
+        assert!(many.len() <= 6 && many.len() >= 3, "{many:?}");
+        let narrow = log_ticks(&(0.31..0.45), 6);
+        assert!(
+            narrow.len() >= 2
+                && narrow
+                    .iter()
+                    .all(|v| (0.31 - 1e-12..=0.45 + 1e-12).contains(v)),
+            "{narrow:?}"
+        );
+        assert!(log_ticks(&(0.0..1.0), 6).is_empty());
+        let axis = LogAxis::new(1.0..100.0);
+        assert_eq!(axis.map(&10.0, (0, 100)), 50);
+        assert_eq!(axis.map(&f64::NAN, (0, 100)), 0);
+        assert_eq!(axis.map(&-1.0, (0, 100)), 0);
     }
 
     #[test]
