@@ -9,6 +9,7 @@
 //! | `assembly_rhs/reduced_dynamics` | one `appell::reduced::reduced_dynamics` on a prepared workspace at the state 10 s into the run |
 //! | `assembly_rhs/system_rhs` | the same through `MultibodySystem::rhs` (adds $\dot q = H(q) u$ and the copies) |
 //! | `assembly_rhs/tractor_alone` | `reduced_dynamics` of the tractor without the sower (12 velocities, 3 rows) |
+//! | (summary only) | `reduced_dynamics` of the full assembly on flat ground: the cost without the terrain's harmonics |
 //! | `assembly_run/seedbed_20s` | `mta_models::run::run` over 20 s, DOPRI5, rtol 1e-6, atol 1e-8, 200 samples/s, output rows formed and dropped |
 //!
 //! With `--bench`, a summary follows (own timing, the minimum over repetitions): the cost of
@@ -29,7 +30,7 @@ use criterion::Criterion;
 use mta_models::assembly::{Assembly, AssemblyConfig};
 use mta_models::params::{SowerParams, TractorParams};
 use mta_models::run::{RunOptions, run};
-use mta_models::terrain::{HeightField, PaperField};
+use mta_models::terrain::{Flat, HeightField, PaperField};
 
 const SPEED: f64 = 2.8;
 
@@ -41,10 +42,13 @@ struct Case {
     mid: State,
 }
 
-fn case(sower: bool) -> Case {
+fn case(sower: bool, flat: bool) -> Case {
     let tractor = TractorParams::khtz_242k();
-    let field: Arc<dyn HeightField> =
-        Arc::new(PaperField::Seedbed.two_track(tractor.track).expect("field"));
+    let field: Arc<dyn HeightField> = if flat {
+        Arc::new(Flat::new(0.0))
+    } else {
+        Arc::new(PaperField::Seedbed.two_track(tractor.track).expect("field"))
+    };
     let config = AssemblyConfig {
         tractor,
         sower: sower.then(SowerParams::vega_8_profi),
@@ -199,7 +203,7 @@ fn min_time(budget: Duration, mut f: impl FnMut()) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-fn summary(full: &Case, tractor: &Case) {
+fn summary(full: &Case, tractor: &Case, flat: &Case) {
     let mut ws = prepared(full);
     let t_rhs = min_time(Duration::from_secs(1), || {
         black_box(eval(full, &mut ws));
@@ -213,8 +217,12 @@ fn summary(full: &Case, tractor: &Case) {
     let t_tractor = min_time(Duration::from_secs(1), || {
         black_box(eval(tractor, &mut ws_t));
     });
+    let mut ws_f = prepared(flat);
+    let t_flat = min_time(Duration::from_secs(1), || {
+        black_box(eval(flat, &mut ws_f));
+    });
     let n = run_20s(full);
-    let t_run = min_time(Duration::from_secs(5), || {
+    let t_run = min_time(Duration::from_secs(15), || {
         run_20s(full);
     });
     let m = &full.assembly.model;
@@ -241,6 +249,10 @@ fn summary(full: &Case, tractor: &Case) {
         "| rhs, reduced_dynamics, tractor alone (µs) | {:.2} | |",
         t_tractor * 1e6
     );
+    println!(
+        "| rhs, reduced_dynamics, tractor + sower on flat ground (µs) | {:.2} | |",
+        t_flat * 1e6
+    );
     println!("| 20 s on the seedbed, wall (s) | {:.3} | < 0.2 |", t_run);
     println!("| rhs evaluations in the run | {n} | |");
     println!(
@@ -250,13 +262,14 @@ fn summary(full: &Case, tractor: &Case) {
 }
 
 fn main() {
-    let full = case(true);
-    let tractor = case(false);
+    let full = case(true, false);
+    let tractor = case(false, false);
     let mut c = Criterion::default().configure_from_args();
     criterion_benches(&mut c, &full, &tractor);
     c.final_summary();
     // `cargo test --benches` runs this binary without `--bench`: skip the timed summary.
     if std::env::args().any(|a| a == "--bench") {
-        summary(&full, &tractor);
+        let flat = case(true, true);
+        summary(&full, &tractor, &flat);
     }
 }
