@@ -30,8 +30,11 @@ use super::{
 /// cross-section under the first body: the left and right profiles' heights at that body's
 /// centre x, placed at its lateral extremes.
 ///
-/// Errors: an extension other than `.gif`, no frames, a size below 32 x 32, or the backend's
-/// (writing or encoding). Non-finite points are skipped.
+/// The GIF format counts delays in hundredths of a second: `delay_ms` is rounded up to them.
+/// The animation loops forever.
+///
+/// Errors: an extension other than `.gif`, no frames, a size below 32 x 32 or above 65535,
+/// or writing and encoding. Non-finite points are skipped.
 pub fn animation(
     path: &Path,
     frames: &[Frame],
@@ -50,17 +53,51 @@ pub fn animation(
             path: path.to_path_buf(),
         });
     }
+    if size.0 > u32::from(u16::MAX) || size.1 > u32::from(u16::MAX) {
+        return Err(PlotError::InvalidSize {
+            width: size.0,
+            height: size.1,
+            min: super::MIN_SIZE,
+        });
+    }
     ensure_font()?;
     create_parent(path)?;
-    let root =
-        FixedText(BitMapBackend::gif(path, size, delay_ms).map_err(|e| backend_error(path, e))?)
-            .into_drawing_area();
-    let plan = Plan::new(&root, frames).map_err(|e| backend_error(path, e))?;
+    let io = |source| PlotError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let (w, h) = (size.0 as u16, size.1 as u16);
+    let file = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
+    let mut encoder = gif::Encoder::new(file, w, h, &[]).map_err(|e| backend_error(path, e))?;
+    encoder
+        .set_repeat(gif::Repeat::Infinite)
+        .map_err(|e| backend_error(path, e))?;
+    let delay = u16::try_from(delay_ms.div_ceil(10)).unwrap_or(u16::MAX);
+
+    let mut buffer = vec![255u8; size.0 as usize * size.1 as usize * 3];
+    let plan = {
+        let root = FixedText(BitMapBackend::with_buffer(&mut buffer, size)).into_drawing_area();
+        Plan::new(&root, frames).map_err(|e| backend_error(path, e))?
+    };
     for frame in frames {
-        plan.draw(&root, frame)
+        {
+            let root = FixedText(BitMapBackend::with_buffer(&mut buffer, size)).into_drawing_area();
+            plan.draw(&root, frame)
+                .map_err(|e| backend_error(path, e))?;
+            root.present().map_err(|e| backend_error(path, e))?;
+        }
+        // The fastest quantiser: these pictures have few colours.
+        let mut gif_frame = gif::Frame::from_rgb_speed(w, h, &buffer, 30);
+        gif_frame.delay = delay;
+        encoder
+            .write_frame(&gif_frame)
             .map_err(|e| backend_error(path, e))?;
-        root.present().map_err(|e| backend_error(path, e))?;
     }
+    encoder
+        .into_inner()
+        .map_err(io)?
+        .into_inner()
+        .map_err(|e| io(e.into_error()))?;
     Ok(())
 }
 
