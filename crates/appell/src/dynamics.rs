@@ -74,18 +74,8 @@ pub fn crba<'w>(model: &Model, ws: &'w mut Workspace) -> &'w nalgebra::DMatrix<f
             ws.composite[p.0] += ci;
         }
     }
-    // Bodies 0..chain_len form a chain from the world in body order (each body's parent is
-    // the previous body): the ancestor columns of such a body are all columns up to its own,
-    // one contiguous range, with no walk up the tree.
-    let chain_len = model
-        .bodies
-        .iter()
-        .enumerate()
-        .take_while(|(i, b)| match b.parent {
-            None => *i == 0,
-            Some(p) => p.0 + 1 == *i,
-        })
-        .count();
+    // On the chain prefix the ancestor columns are one contiguous range: no walk up the tree.
+    let chain_len = crate::structural::chain_prefix(model);
     let nu = ws.mass.nrows();
     let jac = ws.jac.as_slice();
     let mass = ws.mass.as_mut_slice();

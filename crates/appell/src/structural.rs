@@ -44,23 +44,69 @@ pub(crate) fn for_each_ancestor_column(model: &Model, body: BodyId, mut f: impl 
 /// Outputs: [`Workspace::w_c`], [`Workspace::w_omega`], [`Workspace::a0_c`],
 /// [`Workspace::eps0`]. Allocation-free; $O(\sum_i d_i)$ columns.
 pub fn update_structural(model: &Model, ws: &mut Workspace) {
-    for i in 0..model.n_bodies() {
+    let chain_len = chain_prefix(model);
+    let jac = ws.jac.as_slice();
+    for (i, b) in model.bodies.iter().enumerate() {
         let r = ws.pose[i].rotation;
         let rc = ws.com_w[i] - ws.origin;
-        let mut wc = std::mem::take(&mut ws.w_c[i]);
-        let mut wo = std::mem::take(&mut ws.w_omega[i]);
-        for_each_ancestor_column(model, BodyId(i), |k| {
-            let c = col(ws, k);
-            wc.set_column(k, &c.point_velocity(&rc));
-            wo.set_column(k, &(r.tr_mul(&c.angular)));
-        });
-        ws.w_c[i] = wc;
-        ws.w_omega[i] = wo;
+        let wc = ws.w_c[i].as_mut_slice();
+        let wo = ws.w_omega[i].as_mut_slice();
+        let set = |k: usize, wc: &mut [f64], wo: &mut [f64]| {
+            let c = &jac[6 * k..6 * k + 6];
+            let w = Vec3::new(c[0], c[1], c[2]);
+            let vc = Vec3::new(c[3], c[4], c[5]) + w.cross(&rc);
+            let wb = r.tr_mul(&w);
+            wc[3 * k..3 * k + 3].copy_from_slice(vc.as_slice());
+            wo[3 * k..3 * k + 3].copy_from_slice(wb.as_slice());
+        };
+        // Own and ancestor columns: a walk up the tree to the chain prefix, whose columns
+        // are one contiguous range.
+        let mut a = i;
+        let mut body = b;
+        while a >= chain_len {
+            let j = &body.joint;
+            if j.nu() == 1 {
+                set(j.u_index, wc, wo);
+            } else {
+                for k in j.u_index..j.u_index + j.nu() {
+                    set(k, wc, wo);
+                }
+            }
+            match body.parent {
+                Some(p) => {
+                    a = p.0;
+                    body = &model.bodies[a];
+                }
+                None => break,
+            }
+        }
+        if a < chain_len {
+            let j = &body.joint;
+            for k in 0..j.u_index + j.nu() {
+                set(k, wc, wo);
+            }
+        }
         let v = ws.vel[i];
         let a = ws.acc0[i];
         ws.a0_c[i] = a.linear + a.angular.cross(&rc) + v.angular.cross(&v.point_velocity(&rc));
         ws.eps0[i] = r.tr_mul(&a.angular);
     }
+}
+
+/// Number of leading bodies that form a chain from the world in body order (body 0 is a
+/// root, each next body's parent is the previous one). The ancestor columns of such a body
+/// are all columns up to and including its own.
+#[inline]
+pub(crate) fn chain_prefix(model: &Model) -> usize {
+    model
+        .bodies
+        .iter()
+        .enumerate()
+        .take_while(|(i, b)| match b.parent {
+            None => *i == 0,
+            Some(p) => p.0 + 1 == *i,
+        })
+        .count()
 }
 
 /// Jacobian $W_P$ (3 × nu, world axes) of the body point that is at world position `point`:
