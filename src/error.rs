@@ -68,6 +68,12 @@ pub enum CliError {
         /// The model builder's error.
         source: appell::ModelError,
     },
+    /// The reproduction failed (a run, the analysis or writing its files).
+    #[error("reproduce: {}", with_causes(source))]
+    Reproduce {
+        /// What failed.
+        source: crate::reproduce::ReproduceError,
+    },
     /// A command-line value is out of range or unknown.
     #[error("{option} {value}: {reason}")]
     Argument {

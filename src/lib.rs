@@ -5,7 +5,9 @@
 pub mod classic;
 pub mod csv_out;
 pub mod error;
+pub mod figures;
 pub mod inspect;
 pub mod plot;
+pub mod reproduce;
 pub mod scenario_cmd;
 pub mod state_file;

@@ -18,6 +18,22 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Reproduce the paper's figures 9-13 with the shipped defaults: runs the tractor and the
+    /// assembly on the field after ploughing and writes DIR/report.md, DIR/fig09.png ...
+    /// DIR/fig13.png (with their CSVs) and DIR/metrics.json.
+    ///
+    /// Example: mta reproduce --out out
+    Reproduce {
+        /// Output folder (created if missing).
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Length of each run, s.
+        #[arg(long, default_value_t = mta::reproduce::DEFAULT_DURATION, value_name = "S")]
+        duration: f64,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Print the dynamics of a URDF tree at one state as JSON (mass matrix, bias, gravity,
     /// forward dynamics, kinetic energy, per-link W_C and W_ω).
     ///
@@ -110,6 +126,29 @@ fn read(path: &Path) -> Result<String, CliError> {
 
 fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
+        Command::Reproduce {
+            out,
+            duration,
+            quiet,
+        } => {
+            if !(duration.is_finite() && duration >= 2.0) {
+                return Err(CliError::Argument {
+                    option: "--duration",
+                    value: duration.to_string(),
+                    reason: "must be at least 2 s",
+                });
+            }
+            mta::reproduce::reproduce(&out, &mta::reproduce::Figure::ALL, duration, |_, table| {
+                if !quiet {
+                    println!("{table}");
+                }
+            })
+            .map_err(|source| CliError::Reproduce { source })?;
+            if !quiet {
+                println!("wrote {}", out.join("report.md").display());
+            }
+            Ok(())
+        }
         Command::Inspect { model, state } => {
             let m = appell::urdf::parse_urdf(&read(&model)?, appell::urdf::RootJoint::Fixed)
                 .map_err(|source| CliError::Urdf {

@@ -870,3 +870,14 @@ fn driven_joint_in_random_trees_matches_multiplier_form() {
     }
     assert!(checked >= 40, "only {checked} usable draws");
 }
+
+/// Draws that once failed the property above (kept as regressions).
+#[test]
+fn regression_draws() {
+    for (n, seed) in [(4usize, 16491028468201106357u64), (5, 8858099733719186434)] {
+        let s = tree_from_seed(n, seed);
+        if let Err(msg) = check_sample(&s) {
+            panic!("tree_from_seed({n}, {seed}): {msg}");
+        }
+    }
+}

@@ -1,0 +1,585 @@
+//! `mta reproduce`: the paper's figures 9-13 from the shipped models, with the paper's values
+//! beside ours.
+//!
+//! Two runs feed the five figures: the tractor alone (Fig. 9-11) and the assembly with the
+//! sower (Fig. 12-13), both at 2.8 m/s on the paper's field after ploughing. That field is the
+//! one whose dominant harmonic (1.5 Hz at 2.8 m/s, a 0.67 s period) matches the 0.63-0.66 s
+//! periods of the paper's roll and pitch and whose 15.6 Hz harmonic matches its first spectral
+//! peak; the seedbed's harmonics (12.7, 24.8 Hz) match neither (see docs/reproduction.md).
+//!
+//! Each figure yields a CSV of its curves, a picture and a table of metrics
+//! `{"<metric>": {"paper": number or null, "ours": number, "unit": "..."}}`.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use mta_models::assembly::{Assembly, AssemblyConfig};
+use mta_models::output;
+use mta_models::params::{SowerParams, TractorParams};
+use mta_models::ride::oscillation::{amplitude, zero_crossing_period};
+use mta_models::ride::psd::{Psd, WelchSettings, welch};
+use mta_models::ride::stats::mean;
+use mta_models::run::{RunOptions, run};
+use mta_models::terrain::{HeightField, PaperField};
+use serde::Serialize;
+
+/// The paper's figures reproduced here.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Figure {
+    /// Tractor frame angles and CoM velocity projections.
+    Fig09,
+    /// Wheel spin speeds and dynamic radii.
+    Fig10,
+    /// PSD of the tractor's vertical CoM acceleration.
+    Fig11,
+    /// Sower frame angles and velocities.
+    Fig12,
+    /// PSD of the sower's vertical CoM acceleration.
+    Fig13,
+}
+
+impl Figure {
+    /// All five, in order.
+    pub const ALL: [Figure; 5] = [
+        Figure::Fig09,
+        Figure::Fig10,
+        Figure::Fig11,
+        Figure::Fig12,
+        Figure::Fig13,
+    ];
+    /// `fig09` ... `fig13`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Fig09 => "fig09",
+            Self::Fig10 => "fig10",
+            Self::Fig11 => "fig11",
+            Self::Fig12 => "fig12",
+            Self::Fig13 => "fig13",
+        }
+    }
+    /// The paper's caption, shortened.
+    pub fn caption(self) -> &'static str {
+        match self {
+            Self::Fig09 => {
+                "Tractor frame: angles of orientation and velocity projections of the centre of mass"
+            }
+            Self::Fig10 => "Tractor wheels: spin speeds and dynamic radii",
+            Self::Fig11 => "Spectral density of the tractor's vertical centre-of-mass acceleration",
+            Self::Fig12 => {
+                "Sower frame: angles of orientation and velocity projections of the centre of mass"
+            }
+            Self::Fig13 => "Spectral density of the sower's vertical centre-of-mass acceleration",
+        }
+    }
+    /// Whether the figure comes from the run with the sower.
+    pub fn needs_sower(self) -> bool {
+        matches!(self, Self::Fig12 | Self::Fig13)
+    }
+}
+
+/// One metric: the paper's value (if it gives one), ours and the unit.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Metric {
+    /// The paper's value.
+    pub paper: Option<f64>,
+    /// Ours.
+    pub ours: f64,
+    /// Unit.
+    pub unit: &'static str,
+}
+
+/// Metrics of one figure by name.
+pub type Metrics = BTreeMap<&'static str, Metric>;
+
+/// Errors of the reproduction.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReproduceError {
+    /// The model could not be built.
+    #[error("building the model: {0}")]
+    Model(#[from] appell::ModelError),
+    /// The terrain could not be built.
+    #[error("building the field: {0}")]
+    Terrain(#[from] mta_models::terrain::TerrainError),
+    /// The initial state could not be formed.
+    #[error("initial state: {0}")]
+    Dynamics(#[from] appell::DynamicsError),
+    /// The simulation failed.
+    #[error("simulation: {0}")]
+    Simulation(#[from] appell::integrate::IntegrateError<appell::DynamicsError>),
+    /// A ride-analysis step failed (e.g. a signal too short for the PSD).
+    #[error("analysis: {0}")]
+    Ride(#[from] mta_models::ride::RideError),
+    /// A file could not be written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+}
+
+/// A case: what is simulated for a group of figures.
+#[derive(Clone, Debug)]
+pub struct Case {
+    /// The assembly.
+    pub config: AssemblyConfig,
+    /// The field.
+    pub field: PaperField,
+    /// Numerical settings.
+    pub options: RunOptions,
+    /// Initial part left out of the amplitude, period and spectral analysis, s.
+    pub transient: f64,
+}
+
+impl Case {
+    /// The shipped defaults: `sower` selects the assembly (Fig. 12-13) or the tractor alone.
+    pub fn paper(sower: bool, duration: f64) -> Self {
+        Self {
+            config: AssemblyConfig {
+                tractor: TractorParams::khtz_242k(),
+                sower: sower.then(SowerParams::vega_8_profi),
+                speed: 2.8,
+            },
+            field: PaperField::Ploughed,
+            options: RunOptions {
+                duration,
+                sample_rate: 200.0,
+                ..RunOptions::default()
+            },
+            transient: (duration / 5.0).min(5.0),
+        }
+    }
+}
+
+/// A recorded run: the output columns over time.
+#[derive(Clone, Debug)]
+pub struct Record {
+    /// Column names (after `t`).
+    pub columns: Vec<String>,
+    /// Sample times.
+    pub t: Vec<f64>,
+    /// One vector per column.
+    pub data: Vec<Vec<f64>>,
+    /// Sample rate, Hz.
+    pub sample_rate: f64,
+    /// Samples of the transient.
+    pub skip: usize,
+    /// The field the run crossed.
+    pub terrain: Arc<dyn HeightField>,
+    /// Track width of the field's two profiles, m.
+    pub track: f64,
+}
+
+impl Record {
+    /// A column by name (panics on a name the output does not have: names are fixed here).
+    pub fn col(&self, name: &str) -> &[f64] {
+        let k = self
+            .columns
+            .iter()
+            .position(|c| c == name)
+            .unwrap_or_else(|| panic!("no column {name}"));
+        &self.data[k]
+    }
+    /// The steady part of a column.
+    pub fn steady(&self, name: &str) -> &[f64] {
+        &self.col(name)[self.skip..]
+    }
+}
+
+/// Runs a case.
+pub fn run_case(case: &Case) -> Result<Record, ReproduceError> {
+    let terrain: Arc<dyn HeightField> = Arc::new(case.field.two_track(case.config.tractor.track)?);
+    let assembly = Assembly::build(&case.config, Arc::clone(&terrain))?;
+    let state = assembly.initial_state(terrain.as_ref())?;
+    let mut columns = output::columns(&assembly);
+    columns.remove(0);
+    let mut t = Vec::new();
+    let mut data = vec![Vec::new(); columns.len()];
+    run(&assembly, &state, &case.options, |time, values| {
+        t.push(time);
+        for (d, v) in data.iter_mut().zip(values) {
+            d.push(*v);
+        }
+        ControlFlow::Continue(())
+    })?;
+    let skip = ((case.transient * case.options.sample_rate).round() as usize)
+        .min(t.len().saturating_sub(1));
+    Ok(Record {
+        columns,
+        t,
+        data,
+        sample_rate: case.options.sample_rate,
+        skip,
+        terrain,
+        track: case.config.tractor.track,
+    })
+}
+
+/// PSD settings of the figures: Hann window, 1024-sample segments (0.2 Hz resolution at
+/// 200 Hz), 50 % overlap, mean removed.
+pub fn psd_settings(sample_rate: f64, n: usize) -> WelchSettings {
+    WelchSettings::new(sample_rate).with_segment_length(1024.min(n))
+}
+
+/// The PSD of a column's steady part.
+pub fn psd_of(record: &Record, name: &str) -> Result<Psd, ReproduceError> {
+    let x = record.steady(name);
+    Ok(welch(x, &psd_settings(record.sample_rate, x.len()))?)
+}
+
+fn m(paper: Option<f64>, ours: f64, unit: &'static str) -> Metric {
+    Metric { paper, ours, unit }
+}
+
+fn max_abs(x: &[f64]) -> f64 {
+    x.iter().fold(0.0, |a, b| a.max(b.abs()))
+}
+
+fn range(x: &[f64]) -> (f64, f64) {
+    x.iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        })
+}
+
+const PAPER_PEAKS_TRACTOR: [(f64, f64); 4] =
+    [(15.9, 2.188), (23.44, 0.386), (35.3, 0.144), (42.87, 0.24)];
+const PAPER_PEAKS_SOWER: [(f64, f64); 4] =
+    [(15.9, 0.539), (23.44, 0.107), (35.3, 0.031), (42.87, 0.059)];
+
+fn peak_metrics(
+    out: &mut Metrics,
+    psd: &Psd,
+    paper: &[(f64, f64); 4],
+) -> Result<(), ReproduceError> {
+    let peaks = psd.highest_peaks(4, 10.0)?;
+    const F: [&str; 4] = ["peak_1_freq", "peak_2_freq", "peak_3_freq", "peak_4_freq"];
+    const D: [&str; 4] = [
+        "peak_1_density",
+        "peak_2_density",
+        "peak_3_density",
+        "peak_4_density",
+    ];
+    for k in 0..4 {
+        let (f, d) = peaks
+            .get(k)
+            .map_or((f64::NAN, f64::NAN), |p| (p.frequency, p.height));
+        out.insert(F[k], m(Some(paper[k].0), f, "Hz"));
+        out.insert(D[k], m(Some(paper[k].1), d, "(m/s^2)^2/Hz"));
+    }
+    Ok(())
+}
+
+/// The metrics of a figure from its run.
+pub fn metrics(figure: Figure, r: &Record) -> Result<Metrics, ReproduceError> {
+    let mut out = Metrics::new();
+    let fs = r.sample_rate;
+    let osc = |name: &str| -> Result<(f64, f64), ReproduceError> {
+        let x = r.steady(name);
+        Ok((amplitude(x)?, zero_crossing_period(x, fs)?))
+    };
+    match figure {
+        Figure::Fig09 => {
+            let (ra, rp) = osc("tractor.roll")?;
+            let (pa, pp) = osc("tractor.pitch")?;
+            out.insert("roll_amplitude", m(Some(0.07), ra, "rad"));
+            out.insert("roll_period", m(Some(0.63), rp, "s"));
+            out.insert("pitch_amplitude", m(Some(0.03), pa, "rad"));
+            out.insert("pitch_period", m(Some(0.66), pp, "s"));
+            out.insert(
+                "yaw_max_abs",
+                m(Some(0.0), max_abs(r.col("tractor.yaw")), "rad"),
+            );
+            out.insert(
+                "vx_mean",
+                m(Some(2.8), mean(r.steady("tractor.vx"))?, "m/s"),
+            );
+            out.insert(
+                "vy_amplitude",
+                m(Some(0.41), amplitude(r.steady("tractor.vy"))?, "m/s"),
+            );
+            out.insert(
+                "vz_amplitude",
+                m(Some(4.4), amplitude(r.steady("tractor.vz"))?, "m/s"),
+            );
+        }
+        Figure::Fig10 => {
+            let wheels = ["fl", "fr", "rl", "rr"];
+            let mut means = 0.0;
+            let mut ranges = 0.0;
+            let (mut rd_lo, mut rd_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for w in wheels {
+                let om = r.steady(&format!("wheel.{w}.omega"));
+                means += mean(om)? / 4.0;
+                let (lo, hi) = range(om);
+                ranges += (hi - lo) / 4.0;
+                let (a, b) = range(r.steady(&format!("wheel.{w}.rd")));
+                rd_lo = rd_lo.min(a);
+                rd_hi = rd_hi.max(b);
+            }
+            out.insert("omega_mean", m(Some(4.15), means, "rad/s"));
+            out.insert("omega_range", m(Some(0.625), ranges, "rad/s"));
+            out.insert("rd_min", m(Some(0.68), rd_lo, "m"));
+            out.insert("rd_max", m(Some(0.75), rd_hi, "m"));
+        }
+        Figure::Fig11 => peak_metrics(&mut out, &psd_of(r, "tractor.az")?, &PAPER_PEAKS_TRACTOR)?,
+        Figure::Fig12 => {
+            let (ra, rp) = osc("sower.roll")?;
+            out.insert("roll_amplitude", m(Some(0.03), ra, "rad"));
+            out.insert("roll_period", m(Some(0.63), rp, "s"));
+            out.insert("vx_mean", m(Some(2.8), mean(r.steady("sower.vx"))?, "m/s"));
+            out.insert(
+                "vz_amplitude",
+                m(None, amplitude(r.steady("sower.vz"))?, "m/s"),
+            );
+            out.insert(
+                "tractor_vz_amplitude",
+                m(None, amplitude(r.steady("tractor.vz"))?, "m/s"),
+            );
+        }
+        Figure::Fig13 => {
+            peak_metrics(&mut out, &psd_of(r, "sower.az")?, &PAPER_PEAKS_SOWER)?;
+            // The sower's density relative to the tractor's at the sower's peak frequencies.
+            let sower = psd_of(r, "sower.az")?;
+            let tractor = psd_of(r, "tractor.az")?;
+            let peaks = sower.highest_peaks(4, 10.0)?;
+            let ratio = peaks
+                .iter()
+                .map(|p| {
+                    let k = p.index;
+                    sower.density[k] / tractor.density[k]
+                })
+                .fold(0.0, f64::max);
+            out.insert("max_density_ratio_to_tractor", m(Some(0.25), ratio, "1"));
+        }
+    }
+    Ok(out)
+}
+
+/// The columns a figure's CSV holds and the values, as (header, columns).
+pub fn figure_table(
+    figure: Figure,
+    r: &Record,
+) -> Result<(Vec<String>, Vec<Vec<f64>>), ReproduceError> {
+    let series = |names: &[String]| -> (Vec<String>, Vec<Vec<f64>>) {
+        let mut h = vec!["t".to_string()];
+        let mut c = vec![r.t.clone()];
+        for n in names {
+            h.push(n.clone());
+            c.push(r.col(n).to_vec());
+        }
+        (h, c)
+    };
+    let names =
+        |body: &str, q: &[&str]| q.iter().map(|x| format!("{body}.{x}")).collect::<Vec<_>>();
+    Ok(match figure {
+        Figure::Fig09 => series(&names(
+            "tractor",
+            &["roll", "pitch", "yaw", "vx", "vy", "vz"],
+        )),
+        Figure::Fig12 => series(&names("sower", &["roll", "pitch", "yaw", "vx", "vy", "vz"])),
+        Figure::Fig10 => {
+            let mut n = Vec::new();
+            for w in ["fl", "fr", "rl", "rr"] {
+                n.push(format!("wheel.{w}.omega"));
+            }
+            for w in ["fl", "fr", "rl", "rr"] {
+                n.push(format!("wheel.{w}.rd"));
+            }
+            series(&n)
+        }
+        Figure::Fig11 | Figure::Fig13 => {
+            let body = if figure == Figure::Fig11 {
+                "tractor"
+            } else {
+                "sower"
+            };
+            let p = psd_of(r, &format!("{body}.az"))?;
+            (
+                vec!["f".to_string(), format!("{body}.az.psd")],
+                vec![p.frequencies.clone(), p.density.clone()],
+            )
+        }
+    })
+}
+
+/// Writes a figure's CSV.
+pub fn write_csv(path: &Path, header: &[String], cols: &[Vec<f64>]) -> Result<(), ReproduceError> {
+    let io = |source| ReproduceError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut text = header.join(",");
+    text.push('\n');
+    let n = cols.first().map_or(0, |c| c.len());
+    for i in 0..n {
+        for (k, c) in cols.iter().enumerate() {
+            if k > 0 {
+                text.push(',');
+            }
+            let _ = write!(text, "{}", c[i]);
+        }
+        text.push('\n');
+    }
+    write_atomic(path, text.as_bytes()).map_err(io)
+}
+
+/// Writes a file through a temporary sibling and a rename, so that a reader never sees half a
+/// file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+    ));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+/// The table a figure prints: quantity, paper, ours, difference.
+pub fn table(figure: Figure, metrics: &Metrics) -> String {
+    let mut s = format!("{} — {}\n", figure.name(), figure.caption());
+    let _ = writeln!(
+        s,
+        "{:<30} {:>12} {:>12} {:>12}  unit",
+        "quantity", "paper", "ours", "difference"
+    );
+    for (name, mt) in metrics {
+        let paper = mt.paper.map_or("—".to_string(), |p| format!("{p:.4}"));
+        let diff = mt.paper.map_or("—".to_string(), |p| {
+            if p != 0.0 {
+                format!("{:+.1} %", 100.0 * (mt.ours - p) / p.abs())
+            } else {
+                format!("{:+.2e}", mt.ours - p)
+            }
+        });
+        let _ = writeln!(
+            s,
+            "{name:<30} {paper:>12} {:>12.4} {diff:>12}  {}",
+            mt.ours, mt.unit
+        );
+    }
+    s
+}
+
+/// Everything `mta reproduce` produced.
+#[derive(Clone, Debug)]
+pub struct Reproduction {
+    /// Metrics per figure.
+    pub metrics: BTreeMap<Figure, Metrics>,
+}
+
+impl Reproduction {
+    /// `metrics.json`: `{"fig09": {"<metric>": {"paper", "ours", "unit"}}, ...}`.
+    pub fn to_json(&self) -> serde_json::Value {
+        let mut root = serde_json::Map::new();
+        for (fig, ms) in &self.metrics {
+            root.insert(
+                fig.name().to_string(),
+                serde_json::to_value(ms).expect("metrics serialize"),
+            );
+        }
+        serde_json::Value::Object(root)
+    }
+}
+
+/// Length of the shipped reproduction runs, s.
+pub const DEFAULT_DURATION: f64 = 25.0;
+
+/// Runs the figures `figures` with runs of `duration` seconds into `out`: per figure its CSV
+/// and picture; `on_figure` is called with each figure's printed table.
+pub fn reproduce_figures(
+    out: &Path,
+    figures: &[Figure],
+    duration: f64,
+    mut on_figure: impl FnMut(Figure, &str),
+) -> Result<Reproduction, ReproduceError> {
+    std::fs::create_dir_all(out).map_err(|source| ReproduceError::Io {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    let mut records: BTreeMap<bool, Record> = BTreeMap::new();
+    let mut all = BTreeMap::new();
+    for &fig in figures {
+        let sower = fig.needs_sower();
+        let r = match records.entry(sower) {
+            std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::btree_map::Entry::Vacant(e) => {
+                e.insert(run_case(&Case::paper(sower, duration))?)
+            }
+        };
+        let r = &*r;
+        let ms = metrics(fig, r)?;
+        let (header, cols) = figure_table(fig, r)?;
+        write_csv(&out.join(format!("{}.csv", fig.name())), &header, &cols)?;
+        crate::figures::draw(fig, r, &out.join(format!("{}.png", fig.name())))?;
+        on_figure(fig, &table(fig, &ms));
+        all.insert(fig, ms);
+    }
+    Ok(Reproduction { metrics: all })
+}
+
+/// All five figures into `out` (see [`reproduce_figures`]), then `metrics.json` and
+/// `report.md`, both written atomically.
+pub fn reproduce(
+    out: &Path,
+    figures: &[Figure],
+    duration: f64,
+    on_figure: impl FnMut(Figure, &str),
+) -> Result<Reproduction, ReproduceError> {
+    let rep = reproduce_figures(out, figures, duration, on_figure)?;
+    let run = run_case(&Case::paper(true, duration.min(10.0)))?;
+    crate::figures::animate(&run, &out.join("assembly.gif"))?;
+    let json = serde_json::to_string_pretty(&rep.to_json()).expect("json");
+    let path = out.join("metrics.json");
+    write_atomic(&path, json.as_bytes()).map_err(|source| ReproduceError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    let path = out.join("report.md");
+    write_atomic(&path, report_markdown(&rep, duration).as_bytes()).map_err(|source| {
+        ReproduceError::Io {
+            path: path.clone(),
+            source,
+        }
+    })?;
+    Ok(rep)
+}
+
+/// The report: per figure its picture and table.
+pub fn report_markdown(rep: &Reproduction, duration: f64) -> String {
+    let mut s = String::from("# Reproduction of figures 9-13\n\n");
+    let _ = writeln!(
+        s,
+        "Galych, Antoshchenkov et al. (2021), DOI 10.15587/1729-4061.2021.225117. Runs of {duration} s at 2.8 m/s on the \
+         field after ploughing, sampled at 200 Hz; the first part (a fifth, at most 5 s) is left out of amplitudes, \
+         periods and spectra. Densities are one-sided Welch PSDs in (m/s²)²/Hz (the paper does not state its unit). \
+         Generated by `mta reproduce`; the discussion is in docs/reproduction.md.\n"
+    );
+    for (fig, ms) in &rep.metrics {
+        let _ = writeln!(
+            s,
+            "## {} — {}\n\n![{}]({}.png)\n",
+            fig.name(),
+            fig.caption(),
+            fig.name(),
+            fig.name()
+        );
+        let _ = writeln!(s, "| quantity | paper | ours | unit |\n|---|---|---|---|");
+        for (name, mt) in ms {
+            let paper = mt.paper.map_or("—".to_string(), |p| format!("{p}"));
+            let _ = writeln!(s, "| {name} | {paper} | {:.4} | {} |", mt.ours, mt.unit);
+        }
+        s.push('\n');
+    }
+    s
+}
