@@ -414,8 +414,44 @@ fn simulate_urdf(model: &Path, args: &SimulateArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Clap's usage error on one line: its paragraphs without the usage and the help hint
+/// (`unrecognized subcommand 'frob'`, `the following required arguments were not provided:
+/// <MODEL>`), each paragraph's lines joined.
+fn one_line_usage_error(e: &clap::Error) -> String {
+    let text = e.render().to_string();
+    let parts: Vec<String> = text
+        .split("\n\n")
+        .filter(|p| {
+            let p = p.trim_start();
+            !(p.is_empty() || p.starts_with("Usage:") || p.starts_with("For more information"))
+        })
+        .map(|p| p.split_whitespace().collect::<Vec<_>>().join(" "))
+        .collect();
+    let msg = parts.join("; ");
+    let msg = msg.strip_prefix("error: ").unwrap_or(&msg);
+    format!("{msg} (see mta --help)")
+}
+
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            // --help, --version: clap's own text on stdout, exit 0.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            eprintln!(
+                "mta: a command is required (reproduce, inspect or simulate; see mta --help)"
+            );
+            return ExitCode::from(2);
+        }
+        Err(e) => {
+            eprintln!("mta: {}", one_line_usage_error(&e));
+            return ExitCode::from(2);
+        }
+    };
+    match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("mta: {e}");
