@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
 """report.py -- table of our criterion results against Pinocchio's JSON (ratios ours / Pinocchio).
 
-usage: report.py CRITERION_DIR PINOCCHIO_JSON [--markdown] [--save OURS.json]
+usage: report.py CRITERION_DIR... PINOCCHIO_JSON... [--markdown] [--save OURS.json]
 
-CRITERION_DIR : e.g. target/native/criterion (after `cargo bench --bench core`)
-PINOCCHIO_JSON: written by /work/shared/bench/pinocchio_bench.sh --json
+CRITERION_DIR : e.g. target/native/criterion (after `cargo bench --bench core`); several
+                directories (alternating runs) are pooled
+PINOCCHIO_JSON: written by /work/shared/bench/pinocchio_bench.sh --json; several are pooled
 Our per-call time of a sample is time / iters; min and median are over criterion's samples
-(flat sampling: every sample has the same number of back-to-back calls). --save writes
-those statistics to a JSON file so that runs can be compared later.
+(flat sampling: every sample has the same number of back-to-back calls), Pinocchio's over
+its `samples`, pooled over the runs given. --save writes our statistics to a JSON file.
 """
 import json
 import math
@@ -25,13 +26,27 @@ PAIRS = [  # (our group, Pinocchio's algorithm)
 ]
 
 
-def ours(crit, group, model):
-    p = os.path.join(crit, group, model, "new", "sample.json")
-    if not os.path.exists(p):
+def ours(crits, group, model):
+    t = []
+    for crit in crits:
+        p = os.path.join(crit, group, model, "new", "sample.json")
+        if os.path.exists(p):
+            d = json.load(open(p))
+            t += [ti / it for ti, it in zip(d["times"], d["iters"])]
+    if not t:
         return None
-    d = json.load(open(p))
-    t = [ti / it for ti, it in zip(d["times"], d["iters"])]
     return {"min": min(t), "median": statistics.median(t), "max": max(t), "n": len(t)}
+
+
+def pin_stats(runs, name, algo):
+    t = []
+    for run in runs:
+        m = run.get(name)
+        if m and algo in m["timings_ns"]:
+            t += m["timings_ns"][algo]["samples"]
+    if not t:
+        return None
+    return {"min": min(t), "median": statistics.median(t)}
 
 
 def fmt(x):
@@ -52,8 +67,9 @@ def main():
     if "--save" in sys.argv:
         save = sys.argv[sys.argv.index("--save") + 1]
         args.remove(save)
-    crit, pinj = args
-    pin = {m["name"]: m for m in json.load(open(pinj))}
+    crits = [a for a in args if not a.endswith(".json")]
+    runs = [{m["name"]: m for m in json.load(open(a))} for a in args if a.endswith(".json")]
+    pin = runs[0]
     models = [m for m in pin]
     saved = {}
     for group, algo in PAIRS:
@@ -65,11 +81,11 @@ def main():
             print("\n%s vs %s" % (group, algo))
         pts = {"ours": [], "pin": []}
         for name in models:
-            o = ours(crit, group, name)
+            o = ours(crits, group, name)
             if o is None:
                 continue
             saved.setdefault(group, {})[name] = o
-            p = pin[name]["timings_ns"].get(algo) if algo else None
+            p = pin_stats(runs, name, algo) if algo else None
             pm, pmed = (p["min"], p["median"]) if p else (None, None)
             rmin = o["min"] / pm if p else None
             rmed = o["median"] / pmed if p else None
