@@ -5,9 +5,9 @@
 //! unloaded, partition as chosen there).
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::ops::ControlFlow;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use appell::integrate::{OdeSystem, Settings};
 use appell::reduced::reduced_dynamics;
@@ -18,15 +18,19 @@ use mta_models::params::{LateralModel, SowerParams, TractorParams};
 use mta_models::terrain::{HeightField, PaperField};
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Per thread, so that the test harness's own threads are not counted; const-initialised,
+    // so that reading it inside the allocator never allocates.
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        ALLOCS.with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        ALLOCS.with(|c| c.set(c.get() + 1));
         unsafe { System.realloc(ptr, layout, new_size) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -75,7 +79,7 @@ fn check(lateral: LateralModel) {
     let mut dy = vec![0.0; y.len()];
     sys.rhs(*t0, &y, &mut dy).unwrap();
 
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = ALLOCS.with(Cell::get);
     let mut acc = 0.0;
     for _ in 0..10 {
         for (t, q, v) in &states {
@@ -87,7 +91,7 @@ fn check(lateral: LateralModel) {
             acc += dy[0];
         }
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = ALLOCS.with(Cell::get);
     assert!(acc.is_finite());
     assert_eq!(
         after - before,

@@ -2,14 +2,18 @@
 
 use mta_models::terrain::{HeightField, Iso8608Class, Iso8608Spec, PaperField, TerrainConfig};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Per thread, so that the test harness's own threads are not counted; const-initialised,
+    // so that reading it inside the allocator never allocates.
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        ALLOCS.with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -34,7 +38,7 @@ fn evaluation_is_allocation_free() {
         ),
         Box::new(mta_models::terrain::measured::read_two_track_csv(path, 1.86).unwrap()),
     ];
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = ALLOCS.with(Cell::get);
     let mut acc = 0.0;
     for f in &fields {
         for j in 0..1000 {
@@ -45,7 +49,7 @@ fn evaluation_is_allocation_free() {
             acc += gx + gy + h + f.normal(x, y).z;
         }
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = ALLOCS.with(Cell::get);
     assert!(acc.is_finite());
     assert_eq!(after, before, "height-field evaluation allocated");
 }
