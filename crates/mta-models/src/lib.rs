@@ -5,6 +5,7 @@
 
 pub mod assembly;
 pub mod drive;
+pub mod modes;
 pub mod output;
 pub mod params;
 pub mod ride;

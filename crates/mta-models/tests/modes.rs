@@ -1,0 +1,213 @@
+//! Modal analysis ([`mta_models::modes`]): a rigid body on four vertical spring-dampers
+//! against its analytic frequencies, and the tractor preset against a free-decay simulation.
+
+use std::f64::consts::PI;
+use std::ops::ControlFlow;
+use std::sync::Arc;
+
+use appell::constraint::{UnknownReference, resolve_body};
+use appell::integrate::Settings;
+use appell::simulation::{Method, SimOptions, simulate};
+use appell::{
+    BodyId, ForceElement, ForceFault, Inertia, JointKind, Model, ModelBuilder, State, Transform,
+    Vec3, WORLD, Workspace,
+};
+use mta_models::assembly::{Assembly, AssemblyConfig};
+use mta_models::modes::{assembly_modes, modes};
+use mta_models::params::TractorParams;
+use mta_models::ride::oscillation::free_decay;
+use mta_models::terrain::Flat;
+use mta_models::tyre::RollingResistance;
+
+/// Four vertical spring-dampers between the world and points of one body:
+/// $F_z = k (z_0 - z_p) - c \dot z_p$ at each point $p$.
+#[derive(Clone, Debug)]
+struct Springs {
+    body: String,
+    id: Option<BodyId>,
+    points: Vec<Vec3>,
+    k: f64,
+    c: f64,
+    z0: f64,
+}
+
+impl ForceElement for Springs {
+    fn name(&self) -> &str {
+        "springs"
+    }
+    fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
+        self.id = Some(resolve_body(model, &self.body)?);
+        Ok(())
+    }
+    fn apply(
+        &self,
+        _m: &Model,
+        ws: &mut Workspace,
+        _t: f64,
+        _q: &[f64],
+        _u: &[f64],
+        _tau: &mut [f64],
+    ) -> Result<(), ForceFault> {
+        let b = self.id.expect("bound");
+        let pose = *ws.pose(b);
+        for p in &self.points {
+            let w = pose.act_point(p);
+            let vz = ws.point_velocity(b, &w).z;
+            let f = Vec3::new(0.0, 0.0, self.k * (self.z0 - w.z) - self.c * vz);
+            ws.apply_force(b, &w, &f);
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn rigid_body_on_springs_matches_the_analytic_modes() {
+    let (m, jx, jy, jz) = (1200.0, 300.0, 900.0, 1000.0);
+    let (a, b) = (1.3, 0.8);
+    let (k, c) = (4.0e4, 600.0);
+    let mut builder = ModelBuilder::new();
+    builder.body("b", Inertia::diagonal(m, Vec3::zeros(), jx, jy, jz));
+    builder.joint("b", JointKind::Free, WORLD, "b", Transform::identity());
+    builder.force(Springs {
+        body: "b".into(),
+        id: None,
+        points: vec![
+            Vec3::new(a, b, 0.0),
+            Vec3::new(a, -b, 0.0),
+            Vec3::new(-a, b, 0.0),
+            Vec3::new(-a, -b, 0.0),
+        ],
+        k,
+        c,
+        z0: 1.0,
+    });
+    let model = builder.build().unwrap();
+    let mut q0 = vec![0.0; model.nq()];
+    q0[model.q_index("b.z").unwrap()] = 1.0;
+    q0[model.q_index("b.roll").unwrap()] = 0.01;
+    q0[model.q_index("b.pitch").unwrap()] = -0.02;
+    let r = modes(&model, &q0, &["b.z", "b.roll", "b.pitch"]).unwrap();
+    let g = 9.81;
+    let z_eq = r.equilibrium[model.q_index("b.z").unwrap()];
+    assert!(
+        (z_eq - (1.0 - m * g / (4.0 * k))).abs() < 1e-9,
+        "z* = {z_eq}"
+    );
+    assert_eq!(r.kept, ["b.z", "b.roll", "b.pitch"]);
+    assert_eq!(r.modes.len(), 3, "{:?}", r.modes);
+    // (name, stiffness, inertia, damping) of bounce, roll, pitch.
+    let expected = [
+        ("b.z", 4.0 * k, m, 4.0 * c),
+        ("b.roll", 4.0 * k * b * b, jx, 4.0 * c * b * b),
+        ("b.pitch", 4.0 * k * a * a, jy, 4.0 * c * a * a),
+    ];
+    for (name, kk, j, cc) in expected {
+        let f = (kk / j).sqrt() / (2.0 * PI);
+        let zeta = cc / (2.0 * (kk * j).sqrt());
+        let mode = r
+            .modes
+            .iter()
+            .find(|md| md.dominant(0.5)[0].0 == name)
+            .unwrap_or_else(|| panic!("no {name} mode in {:?}", r.modes));
+        let rel = (mode.frequency_hz - f).abs() / f;
+        assert!(
+            rel < 1e-4,
+            "{name}: {} Hz vs {f} Hz ({rel:e})",
+            mode.frequency_hz
+        );
+        assert!(
+            (mode.damping_ratio - zeta).abs() < 1e-3,
+            "{name}: zeta {} vs {zeta}",
+            mode.damping_ratio
+        );
+        println!(
+            "{name}: f = {:.8} Hz (analytic {f:.8}, rel {rel:.1e}), zeta = {:.6} ({zeta:.6})",
+            mode.frequency_hz, mode.damping_ratio
+        );
+        // Uncoupled: the other coordinates do not move.
+        for (n, x) in &mode.shape {
+            if n != name {
+                assert!(x.abs() < 1e-6, "{name} mode moves {n} by {x}");
+            }
+        }
+    }
+}
+
+fn smooth_tractor() -> TractorParams {
+    let mut t = TractorParams::khtz_242k();
+    t.tyre.rolling = RollingResistance::Smooth {
+        mu0: 0.10,
+        v_max: t.tyre.slip_speed,
+    };
+    t
+}
+
+/// Front-frame roll after a small roll offset from the equilibrium (rear half level), at zero
+/// speed on flat ground, sampled at `rate` Hz for `duration` s.
+fn roll_decay(config: &AssemblyConfig, q_eq: &[f64], duration: f64, rate: f64) -> Vec<f64> {
+    let flat = Flat::new(0.0);
+    let assembly = Assembly::build(config, Arc::new(flat)).unwrap();
+    let model = &assembly.model;
+    let mut q = q_eq.to_vec();
+    let roll = model.q_index("front.roll").unwrap();
+    let osc = model.q_index("oscillation").unwrap();
+    q[roll] += 0.01;
+    q[osc] -= 0.01;
+    let state = State {
+        t: 0.0,
+        q,
+        v: vec![0.0; model.nv()],
+    };
+    let options = SimOptions {
+        method: Method::Dop853,
+        settings: Settings::default().rtol(1e-9).atol(1e-11).max_step(0.01),
+        sample_rate: Some(rate),
+        switch_partitions: true,
+    };
+    let mut x = Vec::new();
+    let mut observer = |_m: &Model, _ws: &Workspace, _t: f64, q: &[f64], _u: &[f64], _v: &[f64]| {
+        x.push(q[roll]);
+        ControlFlow::Continue(())
+    };
+    simulate(model, &state, duration, &options, &mut observer).unwrap();
+    x
+}
+
+#[test]
+fn tractor_roll_mode_matches_a_free_decay() {
+    let config = AssemblyConfig {
+        tractor: smooth_tractor(),
+        sower: None,
+        speed: 0.0,
+    };
+    let (r, regularised) = assembly_modes(&config).unwrap();
+    assert!(!regularised);
+    for m in &r.modes {
+        println!(
+            "{:.4} Hz ({:.4} s) zeta {:.4}: {:?}",
+            m.frequency_hz,
+            1.0 / m.frequency_hz,
+            m.damping_ratio,
+            m.dominant(0.05)
+        );
+    }
+    // The mode that rolls the front half (the rear half's own roll on the pin does not move
+    // the front frame).
+    let roll = r
+        .modes
+        .iter()
+        .find(|m| m.shape.iter().any(|(n, x)| n == "roll" && x.abs() > 0.5))
+        .expect("a roll mode");
+    let rate = 400.0;
+    let x = roll_decay(&config, &r.equilibrium, 5.0, rate);
+    let decay = free_decay(&x, rate, Some(0.0)).unwrap();
+    let f = decay.natural_frequency();
+    let rel = (f - roll.frequency_hz).abs() / roll.frequency_hz;
+    println!(
+        "roll: modes {:.4} Hz, zeta {:.4}; free decay {f:.4} Hz (period {:.4} s), zeta {:.4}; \
+         rel {rel:.2e}",
+        roll.frequency_hz, roll.damping_ratio, decay.damped_period, decay.damping_ratio
+    );
+    assert!(rel < 0.03, "roll: {f} Hz vs {} Hz", roll.frequency_hz);
+    assert!((decay.damping_ratio - roll.damping_ratio).abs() < 0.01);
+}
