@@ -25,7 +25,7 @@ use crate::model::Model;
 use crate::workspace::Workspace;
 
 /// Below this ratio of the current partition's smallest pivot to the best available one,
-/// [`Workspace::partition_needs_switch`] is true.
+/// [`partition_needs_switch`] is true.
 pub const SWITCH_RATIO: f64 = 0.2;
 
 /// Relative pivot size below which rows count as linearly dependent.

@@ -16,7 +16,7 @@ pub type Vec3 = Vector3<f64>;
 /// 3×3 matrix of `f64`.
 pub type Mat3 = Matrix3<f64>;
 
-/// Skew-symmetric matrix $[a]_\times$ with $[a]_\times b = a \times b$.
+/// Skew-symmetric matrix $\[a\]_\times$ with $\[a\]_\times b = a \times b$.
 #[inline]
 pub fn skew(a: &Vec3) -> Mat3 {
     Mat3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
@@ -319,7 +319,7 @@ pub struct SpatialInertia {
     pub mass: f64,
     /// First moment of mass $h = m\,c$ ($c$: centre of mass).
     pub first_moment: Vec3,
-    /// Rotational inertia about the reference origin, $I_O = I_C + m [c]_\times^T [c]_\times$.
+    /// Rotational inertia about the reference origin, $I_O = I_C + m \[c\]_\times^T \[c\]_\times$.
     pub rotational: Mat3,
 }
 

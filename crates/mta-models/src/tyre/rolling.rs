@@ -1,7 +1,7 @@
 //! Rolling resistance, eqs. (2)-(4) of the paper.
 //!
 //! Every form returns the resistance force magnitude $P_f \ge 0$ for a normal load $F_z$;
-//! it is zero when $F_z \le 0$ (the wheel has lifted off, the paper's ref. [17]).
+//! it is zero when $F_z \le 0$ (the wheel has lifted off, the paper's ref. \[17\]).
 
 /// Rolling-resistance models.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]

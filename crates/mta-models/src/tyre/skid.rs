@@ -1,6 +1,6 @@
 //! The skid polynomial of the paper's eq. (6) and its inverse.
 //!
-//! The paper (from its ref. [18]) gives the skid (slip) of a driven wheel as a polynomial of
+//! The paper (from its ref. \[18\]) gives the skid (slip) of a driven wheel as a polynomial of
 //! the tangential traction force,
 //! $$\delta(P) = a_4 P^4 + a_3 P^3 + a_2 P^2 + a_1 P,$$
 //! but its printed coefficients are garbled ("0.5^-17", "0.25^-12", a missing $a_2$,
