@@ -8,6 +8,8 @@ pub mod error;
 pub mod figures;
 pub mod inspect;
 pub mod plot;
+pub mod profile_cmd;
 pub mod reproduce;
 pub mod scenario_cmd;
 pub mod state_file;
+pub mod sweep_cmd;

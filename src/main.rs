@@ -18,6 +18,16 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Generate a two-track ground profile CSV, or analyse one (statistics, spatial PSD,
+    /// ISO 8608 class).
+    ///
+    /// Example: mta profile generate --field paper-seedbed --out seedbed.csv
+    Profile(mta::profile_cmd::ProfileArgs),
+    /// Run a scenario over the cartesian product of parameter lists (in parallel,
+    /// resumable) and write DIR/summary.csv with one row of headline figures per case.
+    ///
+    /// Example: mta sweep sweeps/example.toml --out out/sweep --jobs 2
+    Sweep(mta::sweep_cmd::SweepArgs),
     /// Reproduce the paper's figures 9-13 with the shipped defaults: runs the tractor and the
     /// assembly on the field after ploughing and writes DIR/report.md, DIR/fig09.png ...
     /// DIR/fig13.png (with their CSVs) and DIR/metrics.json.
@@ -126,6 +136,8 @@ fn read(path: &Path) -> Result<String, CliError> {
 
 fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
+        Command::Profile(args) => exit_on_error(mta::profile_cmd::run(&args)),
+        Command::Sweep(args) => exit_on_error(mta::sweep_cmd::run(&args).map(|_| ())),
         Command::Reproduce {
             out,
             duration,
@@ -430,6 +442,15 @@ fn one_line_usage_error(e: &clap::Error) -> String {
     let msg = parts.join("; ");
     let msg = msg.strip_prefix("error: ").unwrap_or(&msg);
     format!("{msg} (see mta --help)")
+}
+
+/// `mta profile` and `mta sweep` have their own error types: printed on one line, status 2.
+fn exit_on_error<E: std::fmt::Display>(r: Result<(), E>) -> Result<(), CliError> {
+    if let Err(e) = r {
+        eprintln!("mta: {e}");
+        std::process::exit(2);
+    }
+    Ok(())
 }
 
 fn main() -> ExitCode {

@@ -1,0 +1,611 @@
+//! `mta sweep SWEEP.toml --out DIR [--jobs J] [--shard K/N]`: runs a scenario over the
+//! cartesian product of parameter lists.
+//!
+//! # The sweep file
+//!
+//! ```toml
+//! base = "../scenarios/assembly-seedbed.toml"   # relative to the sweep file
+//!
+//! [parameters]
+//! "run.speed" = [2.0, 2.8, 3.5]
+//! "tractor.tyre.stiffness" = [350e3, 450e3]
+//! ```
+//!
+//! Every key of `[parameters]` is a scenario key as given to `mta simulate --set` (quoted, or
+//! written as nested tables), holding a non-empty array of TOML values. The cases are the
+//! cartesian product, numbered from 0 in row-major order of the file's key order (the last
+//! key varies fastest). Case `i` is the base scenario loaded with the overrides
+//! `key=value` of its values ([`Scenario::load`]), so every other value — an `iso8608` field's
+//! `seed` included — is the base scenario's, and a case's result does not depend on which
+//! other cases run, in which order or on how many threads.
+//!
+//! # Output
+//!
+//! * `DIR/case-NNNN/` (`NNNN` = the case index, 4 digits or more): what
+//!   `mta simulate BASE --set ... --out DIR/case-NNNN` writes (`timeseries.csv`,
+//!   `summary.json`).
+//! * `DIR/summary.csv`: `case`, one column per parameter (the value as written in the sweep
+//!   file; strings bare), then the headline figures ([`FIGURES`], taken from each case's
+//!   `summary.json` "headline"), one row per case with a `summary.json`, in case order;
+//!   empty cells for figures that could not be computed (or no sower). Rebuilt from all case
+//!   summaries at the end of every run, written to `summary.csv.tmp` and renamed.
+//!
+//! Resumable: a case whose `summary.json` exists is skipped (a `summary.json` is only
+//! written once its run is complete). A `summary.json` written with other overrides (the
+//! sweep file changed) is an error rather than being reused or overwritten. `--shard K/N`
+//! runs only the cases with `index % N == K - 1`.
+//!
+//! Every case is checked (loaded) before any is run; bad input is one error line naming the
+//! file and the key.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use clap::Args;
+use mta_models::scenario::Scenario;
+use mta_models::scenario::headline::PEAK_COUNT;
+use rayon::prelude::*;
+use serde_json::Value as Json;
+use toml::{Table, Value};
+
+use crate::error::CliError;
+use crate::scenario_cmd::{ScenarioArgs, simulate_scenario};
+
+/// `mta sweep`.
+#[derive(Debug, Clone, Args)]
+pub struct SweepArgs {
+    /// The sweep file (`base = "SCENARIO.toml"` and `[parameters]` with lists).
+    pub sweep: PathBuf,
+    /// Output directory (created if missing): DIR/summary.csv and DIR/case-NNNN/.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Cases run at once [default: the available cores].
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
+    /// Run only the cases with index % N == K - 1 (1 <= K <= N).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Print one JSON object (cases, run, skipped, failed, ...) on standard output.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress on stderr (errors still go there).
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Errors of `mta sweep`: one line naming the file and the key.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SweepError {
+    /// The sweep file is not readable or not valid TOML.
+    #[error("{}: {message}", file.display())]
+    File {
+        /// The sweep file.
+        file: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// A key of the sweep file is missing, unknown or has a bad value.
+    #[error("{}: {key}: {reason}", file.display())]
+    Key {
+        /// The sweep file.
+        file: PathBuf,
+        /// The key.
+        key: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A case does not load (unknown scenario key, bad value, missing base file, ...).
+    #[error("{}: case {index} ({overrides}): {source}", file.display())]
+    Case {
+        /// The sweep file.
+        file: PathBuf,
+        /// The case index.
+        index: usize,
+        /// The case's overrides, space separated.
+        overrides: String,
+        /// The scenario loader's error.
+        source: mta_models::scenario::ScenarioError,
+    },
+    /// A command-line value is out of range.
+    #[error("{option} {value}: {reason}")]
+    Argument {
+        /// The option.
+        option: &'static str,
+        /// The value given.
+        value: String,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// An output file could not be read or written.
+    #[error("{}: {message}", path.display())]
+    Output {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// Some cases failed (each was reported on stderr).
+    #[error("{failed} of {selected} cases failed; first: case {index}: {first}")]
+    Failed {
+        /// Number of failed cases.
+        failed: usize,
+        /// Number of cases this run was to do.
+        selected: usize,
+        /// Index of the first failed case.
+        index: usize,
+        /// Its error.
+        first: String,
+    },
+}
+
+/// A parsed sweep file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// The sweep file.
+    pub file: PathBuf,
+    /// The base scenario, resolved against the sweep file's directory.
+    pub base: PathBuf,
+    /// The parameters in file order: dotted key and its values.
+    pub parameters: Vec<(String, Vec<Value>)>,
+}
+
+/// One case of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// Index, from 0.
+    pub index: usize,
+    /// One value per parameter, in [`Sweep::parameters`] order.
+    pub values: Vec<Value>,
+    /// `key=value` overrides for [`Scenario::load`].
+    pub overrides: Vec<String>,
+}
+
+fn flatten(
+    file: &Path,
+    prefix: &str,
+    table: &Table,
+    out: &mut Vec<(String, Vec<Value>)>,
+) -> Result<(), SweepError> {
+    for (k, v) in table {
+        let key = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match v {
+            Value::Table(t) => flatten(file, &key, t, out)?,
+            Value::Array(a) if a.is_empty() => {
+                return Err(SweepError::Key {
+                    file: file.to_path_buf(),
+                    key: format!("parameters.\"{key}\""),
+                    reason: "empty list (give at least one value)".into(),
+                });
+            }
+            Value::Array(a) => out.push((key, a.clone())),
+            other => {
+                return Err(SweepError::Key {
+                    file: file.to_path_buf(),
+                    key: format!("parameters.\"{key}\""),
+                    reason: format!("expected a list of values, got {other}"),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+impl Sweep {
+    /// Reads a sweep file.
+    pub fn load(file: &Path) -> Result<Self, SweepError> {
+        let text = std::fs::read_to_string(file).map_err(|e| SweepError::File {
+            file: file.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        Self::parse(&text, file)
+    }
+
+    /// Parses sweep text; `file` names it in errors and its directory is the base of a
+    /// relative `base`.
+    pub fn parse(text: &str, file: &Path) -> Result<Self, SweepError> {
+        let table: Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| SweepError::File {
+                file: file.to_path_buf(),
+                message: format!(
+                    "TOML syntax error: {}",
+                    e.message().lines().next().unwrap_or("")
+                ),
+            })?;
+        let key_err = |key: &str, reason: String| SweepError::Key {
+            file: file.to_path_buf(),
+            key: key.to_string(),
+            reason,
+        };
+        let mut base = None;
+        let mut parameters = Vec::new();
+        for (k, v) in &table {
+            match (k.as_str(), v) {
+                ("base", Value::String(s)) => base = Some(PathBuf::from(s)),
+                ("base", other) => {
+                    return Err(key_err(
+                        "base",
+                        format!("expected a file name, got {other}"),
+                    ));
+                }
+                ("parameters", Value::Table(t)) => flatten(file, "", t, &mut parameters)?,
+                ("parameters", other) => {
+                    return Err(key_err(
+                        "parameters",
+                        format!("expected a table, got {other}"),
+                    ));
+                }
+                (other, _) => {
+                    return Err(key_err(
+                        other,
+                        "unknown key (expected base and [parameters])".into(),
+                    ));
+                }
+            }
+        }
+        let base = base.ok_or_else(|| {
+            key_err(
+                "base",
+                "missing (the base scenario file, relative to the sweep file)".into(),
+            )
+        })?;
+        let base = if base.is_relative() {
+            file.parent().unwrap_or(Path::new("")).join(base)
+        } else {
+            base
+        };
+        if !base.is_file() {
+            return Err(key_err(
+                "base",
+                format!("{}: no such scenario file", base.display()),
+            ));
+        }
+        Ok(Self {
+            file: file.to_path_buf(),
+            base,
+            parameters,
+        })
+    }
+
+    /// Number of cases (the product of the list lengths).
+    pub fn len(&self) -> usize {
+        self.parameters.iter().map(|(_, v)| v.len()).product()
+    }
+
+    /// Whether there are no cases (never: lists are not empty).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Case `index` (row-major: the last parameter varies fastest).
+    pub fn case(&self, index: usize) -> Case {
+        let mut rest = index;
+        let mut values = vec![Value::Boolean(false); self.parameters.len()];
+        for (i, (_, list)) in self.parameters.iter().enumerate().rev() {
+            values[i] = list[rest % list.len()].clone();
+            rest /= list.len();
+        }
+        let overrides = self
+            .parameters
+            .iter()
+            .zip(&values)
+            .map(|((k, _), v)| format!("{k}={v}"))
+            .collect();
+        Case {
+            index,
+            values,
+            overrides,
+        }
+    }
+}
+
+/// A headline figure of `summary.csv`: column name and JSON pointer into `summary.json`.
+pub type Figure = (String, String);
+
+/// The headline columns of `summary.csv` (after `case` and the parameters): for `tractor`
+/// and `sower`, the [`PEAK_COUNT`] PSD peaks of `az` (`.peakI.frequency`, Hz, and
+/// `.peakI.density`, (m/s²)²/Hz), `az.rms` and `az.wk_rms` (m/s²); then `mean_forward_speed`
+/// (m/s), `tyre_force_max` (N), `rd_min` (m) and `liftoff_time` (s).
+pub fn figures() -> Vec<Figure> {
+    let mut f = Vec::new();
+    for body in ["tractor", "sower"] {
+        for i in 0..PEAK_COUNT {
+            for q in ["frequency", "density"] {
+                f.push((
+                    format!("{body}.az.peak{}.{q}", i + 1),
+                    format!("/headline/{body}/az/psd_peaks/{i}/{q}"),
+                ));
+            }
+        }
+        for q in ["rms", "wk_rms"] {
+            f.push((format!("{body}.az.{q}"), format!("/headline/{body}/az/{q}")));
+        }
+    }
+    for q in [
+        "mean_forward_speed",
+        "tyre_force_max",
+        "rd_min",
+        "liftoff_time",
+    ] {
+        f.push((q.to_string(), format!("/headline/{q}")));
+    }
+    f
+}
+
+/// Names of [`figures`], for documentation.
+pub const FIGURES: &str = "tractor.az.peakI.{frequency,density}, tractor.az.{rms,wk_rms}, \
+    sower.az.peakI.{frequency,density}, sower.az.{rms,wk_rms}, mean_forward_speed, \
+    tyre_force_max, rd_min, liftoff_time";
+
+/// The case's folder in `out`.
+pub fn case_dir(out: &Path, index: usize) -> PathBuf {
+    out.join(format!("case-{index:04}"))
+}
+
+fn csv_cell(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Shortest round-trip text of `x`, in exponent form when very small or large.
+fn number(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && !(1e-4..1e15).contains(&a) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}
+
+fn value_cell(v: &Value) -> String {
+    match v {
+        Value::String(s) => csv_cell(s),
+        other => csv_cell(&other.to_string()),
+    }
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), SweepError> {
+    let bad = |reason| SweepError::Argument {
+        option: "--shard",
+        value: s.to_string(),
+        reason,
+    };
+    let (k, n) = s.split_once('/').ok_or_else(|| bad("expected K/N"))?;
+    let k: usize = k.trim().parse().map_err(|_| bad("expected K/N"))?;
+    let n: usize = n.trim().parse().map_err(|_| bad("expected K/N"))?;
+    if n == 0 || k == 0 || k > n {
+        return Err(bad("K must lie in 1..=N"));
+    }
+    Ok((k, n))
+}
+
+/// What a sweep run did (the `--json` object).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SweepReport {
+    /// All cases of the sweep.
+    pub cases: usize,
+    /// Cases of this shard.
+    pub selected: usize,
+    /// Cases run now.
+    pub run: usize,
+    /// Cases skipped (summary.json present).
+    pub skipped: usize,
+    /// Cases that failed.
+    pub failed: usize,
+    /// Rows in summary.csv (cases with a summary, all shards).
+    pub rows: usize,
+    /// `DIR/summary.csv`.
+    pub summary: PathBuf,
+    /// Wall time, s.
+    pub wall_time: f64,
+}
+
+fn read_summary(path: &Path) -> Result<Json, SweepError> {
+    let text = std::fs::read_to_string(path).map_err(|e| SweepError::Output {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    serde_json::from_str(&text).map_err(|e| SweepError::Output {
+        path: path.to_path_buf(),
+        message: format!("malformed JSON: {e}"),
+    })
+}
+
+/// Runs the sweep (see the module documentation).
+pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
+    let started = Instant::now();
+    let (k, n) = match &args.shard {
+        Some(s) => parse_shard(s)?,
+        None => (1, 1),
+    };
+    let jobs = match args.jobs {
+        Some(0) => {
+            return Err(SweepError::Argument {
+                option: "--jobs",
+                value: "0".into(),
+                reason: "must be at least 1",
+            });
+        }
+        Some(j) => j,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let sweep = Sweep::load(&args.sweep)?;
+    let total = sweep.len();
+    let cases: Vec<Case> = (0..total).map(|i| sweep.case(i)).collect();
+    // Check every case before running any.
+    for c in &cases {
+        Scenario::load(&sweep.base, &c.overrides).map_err(|source| SweepError::Case {
+            file: sweep.file.clone(),
+            index: c.index,
+            overrides: c.overrides.join(" "),
+            source,
+        })?;
+    }
+    let selected: Vec<&Case> = cases.iter().filter(|c| c.index % n == k - 1).collect();
+    let mut todo = Vec::new();
+    for c in &selected {
+        let summary = case_dir(&args.out, c.index).join("summary.json");
+        if !summary.is_file() {
+            todo.push(*c);
+            continue;
+        }
+        let json = read_summary(&summary)?;
+        let written: Vec<String> = json
+            .get("overrides")
+            .and_then(|o| serde_json::from_value(o.clone()).ok())
+            .unwrap_or_default();
+        if written != c.overrides {
+            return Err(SweepError::Output {
+                path: summary,
+                message: format!(
+                    "written for other parameters ({}), not case {} ({}); use another --out",
+                    written.join(" "),
+                    c.index,
+                    c.overrides.join(" ")
+                ),
+            });
+        }
+    }
+    let skipped = selected.len() - todo.len();
+    std::fs::create_dir_all(&args.out).map_err(|e| SweepError::Output {
+        path: args.out.clone(),
+        message: e.to_string(),
+    })?;
+    if !args.quiet {
+        eprintln!(
+            "mta: sweep {}: {total} cases, {} in this shard, {skipped} done already, {} to run on {jobs} threads",
+            sweep.file.display(),
+            selected.len(),
+            todo.len()
+        );
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|_| SweepError::Argument {
+            option: "--jobs",
+            value: jobs.to_string(),
+            reason: "the thread pool could not be built",
+        })?;
+    let done = AtomicUsize::new(0);
+    let results: Vec<(usize, Result<(), CliError>)> = pool.install(|| {
+        todo.par_iter()
+            .map(|c| {
+                let t = Instant::now();
+                let r = simulate_scenario(&ScenarioArgs {
+                    scenario: sweep.base.clone(),
+                    overrides: c.overrides.clone(),
+                    out: case_dir(&args.out, c.index),
+                    quiet: true,
+                })
+                .map(|_| ());
+                let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                if !args.quiet {
+                    match &r {
+                        Ok(()) => eprintln!(
+                            "mta: case {} done in {:.1} s ({d}/{})",
+                            c.index,
+                            t.elapsed().as_secs_f64(),
+                            todo.len()
+                        ),
+                        Err(e) => eprintln!("mta: case {} failed: {e}", c.index),
+                    }
+                }
+                (c.index, r)
+            })
+            .collect()
+    });
+    let failures: Vec<&(usize, Result<(), CliError>)> =
+        results.iter().filter(|(_, r)| r.is_err()).collect();
+    let rows = write_summary_csv(&sweep, &cases, &args.out)?;
+    let report = SweepReport {
+        cases: total,
+        selected: selected.len(),
+        run: results.len() - failures.len(),
+        skipped,
+        failed: failures.len(),
+        rows,
+        summary: args.out.join("summary.csv"),
+        wall_time: started.elapsed().as_secs_f64(),
+    };
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&report).expect("reports serialize")
+        );
+    }
+    if !args.quiet {
+        eprintln!(
+            "mta: wrote {} ({rows} rows) in {:.1} s",
+            report.summary.display(),
+            report.wall_time
+        );
+    }
+    if let Some((index, Err(e))) = failures.first() {
+        return Err(SweepError::Failed {
+            failed: failures.len(),
+            selected: selected.len(),
+            index: *index,
+            first: e.to_string(),
+        });
+    }
+    Ok(report)
+}
+
+/// Rebuilds `out/summary.csv` from every case's `summary.json` (tmp file + rename); returns
+/// the number of rows.
+pub fn write_summary_csv(sweep: &Sweep, cases: &[Case], out: &Path) -> Result<usize, SweepError> {
+    let figures = figures();
+    let mut text = String::from("case");
+    for (k, _) in &sweep.parameters {
+        text.push(',');
+        text.push_str(&csv_cell(k));
+    }
+    for (name, _) in &figures {
+        text.push(',');
+        text.push_str(name);
+    }
+    text.push('\n');
+    let mut rows = 0;
+    for c in cases {
+        let path = case_dir(out, c.index).join("summary.json");
+        if !path.is_file() {
+            continue;
+        }
+        let json = read_summary(&path)?;
+        text.push_str(&c.index.to_string());
+        for v in &c.values {
+            text.push(',');
+            text.push_str(&value_cell(v));
+        }
+        for (_, pointer) in &figures {
+            text.push(',');
+            if let Some(x) = json.pointer(pointer).and_then(Json::as_f64) {
+                text.push_str(&number(x));
+            }
+        }
+        text.push('\n');
+        rows += 1;
+    }
+    let tmp = out.join("summary.csv.tmp");
+    let dest = out.join("summary.csv");
+    let err = |path: &Path| {
+        let path = path.to_path_buf();
+        move |e: std::io::Error| SweepError::Output {
+            path,
+            message: e.to_string(),
+        }
+    };
+    std::fs::write(&tmp, text).map_err(err(&tmp))?;
+    std::fs::rename(&tmp, &dest).map_err(err(&dest))?;
+    Ok(rows)
+}
