@@ -463,7 +463,7 @@ fn main() -> ExitCode {
         }
         Err(e) if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
             eprintln!(
-                "mta: a command is required (reproduce, inspect or simulate; see mta --help)"
+                "mta: a command is required (see mta --help)"
             );
             return ExitCode::from(2);
         }

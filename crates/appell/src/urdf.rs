@@ -71,6 +71,15 @@ pub enum UrdfError {
         /// Second root link.
         second: String,
     },
+    /// A link or joint name (or a joint's parent or child reference) holds a control
+    /// character (a line break, ...), shown escaped.
+    #[error("{element} name \"{name}\" contains a control character")]
+    ControlCharacter {
+        /// `link`, `joint`, `parent link` or `child link`.
+        element: &'static str,
+        /// The name, control characters escaped.
+        name: String,
+    },
     /// No link without a parent: the joints form a cycle, or there are no links.
     #[error("no root link (no links, or the joints form a cycle)")]
     NoRoot,
@@ -92,11 +101,49 @@ pub fn load_urdf(path: impl AsRef<Path>, root: RootJoint) -> Result<Model, UrdfE
 /// Parses URDF text into a [`Model`].
 pub fn parse_urdf(text: &str, root: RootJoint) -> Result<Model, UrdfError> {
     let robot = urdf_rs::read_from_string(text).map_err(|e| UrdfError::Parse {
-        message: e.to_string(),
+        message: escape_control(&e.to_string()),
     })?;
+    check_names(&robot)?;
     builder_from_robot(&robot, root)?
         .build()
         .map_err(UrdfError::from)
+}
+
+/// `s` with its control characters escaped (`\n`, `\u{0}`, ...): one line.
+fn escape_control(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
+/// Names end up in error messages (one line each): no control characters.
+fn check_names(robot: &urdf_rs::Robot) -> Result<(), UrdfError> {
+    let names = robot
+        .links
+        .iter()
+        .map(|l| ("link", &l.name))
+        .chain(robot.joints.iter().flat_map(|j| {
+            [
+                ("joint", &j.name),
+                ("parent link", &j.parent.link),
+                ("child link", &j.child.link),
+            ]
+        }));
+    for (element, name) in names {
+        if name.chars().any(char::is_control) {
+            return Err(UrdfError::ControlCharacter {
+                element,
+                name: escape_control(name),
+            });
+        }
+    }
+    Ok(())
 }
 
 fn v3(v: &urdf_rs::Vec3) -> Vec3 {

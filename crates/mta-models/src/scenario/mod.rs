@@ -60,7 +60,7 @@ use serde::{Deserialize, Serialize};
 use toml::{Table, Value};
 
 pub use error::{Origin, ScenarioError};
-pub use validate::MAX_ARTICULATION;
+pub use validate::{MAX_ARTICULATION, MAX_SPEED};
 
 use crate::assembly::{Assembly, AssemblyConfig};
 use crate::params::{SowerParams, TractorParams};

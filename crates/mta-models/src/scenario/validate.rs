@@ -10,6 +10,10 @@ use crate::tyre::{MagicFormula, RollingResistance, Traction, TyreParams};
 /// Largest articulation angle |ψ|: the ±30° range of the KhTZ-242K (MODELS.md §3).
 pub const MAX_ARTICULATION: f64 = std::f64::consts::PI / 6.0;
 
+/// Largest working speed `run.speed`, m/s: far beyond any tractor, small enough that the
+/// wheel spin rates and energies of the initial state stay finite.
+pub const MAX_SPEED: f64 = 100.0;
+
 type R = Result<(), ScenarioError>;
 
 struct V<'a> {
@@ -230,6 +234,9 @@ pub(crate) fn run(ctx: &Ctx<'_>, r: &RunSection) -> R {
         prefix: "run".into(),
     };
     v.positive("speed", r.speed)?;
+    if r.speed > MAX_SPEED {
+        return Err(ctx.invalid(v.key("speed"), "must be at most 100 m/s", r.speed));
+    }
     v.positive("duration", r.duration)?;
     v.positive("sample_rate", r.sample_rate)?;
     v.positive("rtol", r.rtol)?;

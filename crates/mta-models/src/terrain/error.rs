@@ -56,7 +56,7 @@ pub enum TerrainError {
         column: &'static str,
     },
     /// A cell is not a number.
-    #[error("{}:{line}: column {index} (`{column}`): `{value}` is not a number", path.display())]
+    #[error("{}:{line}: column {index} (`{column}`): `{}` is not a number", path.display(), value.escape_debug())]
     NotANumber {
         /// The file.
         path: PathBuf,
