@@ -7,6 +7,7 @@ pub mod csv_out;
 pub mod error;
 pub mod figures;
 pub mod inspect;
+pub mod modes_cmd;
 pub mod plot;
 pub mod profile_cmd;
 pub mod reproduce;

@@ -101,6 +101,12 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Small-oscillation modes of a scenario's assembly at rest on flat ground: natural
+    /// frequencies, damping ratios and mode shapes of the linearised model about its static
+    /// equilibrium, as a table or JSON (`--json`).
+    ///
+    /// Example: mta modes scenarios/tractor-seedbed.toml --set tractor.tyre.stiffness=400e3
+    Modes(mta::modes_cmd::ModesArgs),
 }
 
 /// Options of `mta simulate` as given on the command line (unset ones take the defaults of
@@ -138,6 +144,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Profile(args) => exit_on_error(mta::profile_cmd::run(&args)),
         Command::Sweep(args) => exit_on_error(mta::sweep_cmd::run(&args).map(|_| ())),
+        Command::Modes(args) => mta::modes_cmd::run(&args),
         Command::Reproduce {
             out,
             duration,

@@ -4,13 +4,15 @@
 //!
 //! 1. **Equilibrium.** With every pseudo-velocity zero, $v = 0$, the coordinates that have
 //!    stiffness ($s$, named by the caller: for the assembly the front half-frame's
-//!    $z$, roll and pitch, the oscillation pin and the hitch angles) are found by a damped
+//!    $z$, roll and pitch, the oscillation pin and the hitch's roll and pitch) are found by a damped
 //!    Gauss–Newton solve of $r(s) = \dot v(q(s), 0) = 0$: the Jacobian $\partial r/\partial s$
 //!    by central differences, the step from its least-squares solution (SVD, singular values
-//!    below $10^{-10}$ of the largest dropped, so a coordinate without stiffness stays put),
+//!    below $10^{-8}$ of the largest dropped, so a coordinate without stiffness stays put),
 //!    halved until $\lVert r\rVert$ decreases. The other coordinates keep their given values
-//!    (for the assembly: $x = y = \text{yaw} = 0$, the spin angles 0, ψ the driven value):
-//!    on flat ground nothing depends on $x$, $y$, yaw or a spin angle.
+//!    (for the assembly: $x = y = \text{yaw} = 0$, the spin angles 0, ψ the driven value,
+//!    the hitch yaw 0): on flat ground nothing depends on $x$, $y$, yaw or a spin angle, and
+//!    the hitch yaw has no stiffness at rest (it is kept in the reduced system, where it
+//!    gives an eigenvalue 0 or couples into the sower's modes).
 //! 2. **Linearisation.** The first-order system of the simulation,
 //!    $f(y) = (\dot q, \dot v)$ with $y = (q, v)$ ([`appell::simulation`]), is differentiated
 //!    at $y^* = (q^*, 0)$ by central differences,
@@ -117,6 +119,8 @@ pub struct ModalAnalysis {
     pub real_eigenvalues: Vec<f64>,
     /// The equilibrium coordinates $q^*$.
     pub equilibrium: Vec<f64>,
+    /// The model's coordinate names, in the order of `equilibrium`.
+    pub coordinates: Vec<String>,
     /// Largest pseudo-acceleration left at the equilibrium.
     pub residual: f64,
     /// The coordinates kept in the reduced system (with every pseudo-velocity).
@@ -184,7 +188,7 @@ pub fn equilibrium(
         let svd = jac.svd(true, true);
         let smax = svd.singular_values.max();
         let step = svd
-            .solve(&(-&r), 1e-10 * smax.max(f64::MIN_POSITIVE))
+            .solve(&(-&r), 1e-8 * smax.max(f64::MIN_POSITIVE))
             .expect("U and V computed");
         let mut alpha = 1.0;
         let mut accepted = false;
@@ -330,6 +334,7 @@ pub fn modes(model: &Model, q0: &[f64], stiff: &[&str]) -> Result<ModalAnalysis,
         modes: modes_out,
         real_eigenvalues: real,
         equilibrium: q,
+        coordinates: names.to_vec(),
         residual,
         kept: kept_q.iter().map(|&i| names[i].clone()).collect(),
         matrix: a,
@@ -392,9 +397,11 @@ pub fn assembly_modes(config: &AssemblyConfig) -> Result<(ModalAnalysis, bool), 
     let flat = Flat::new(0.0);
     let assembly = Assembly::build(&config, Arc::new(flat))?;
     let state = assembly.initial_state(&flat)?;
+    // The hitch yaw has no stiffness at rest (the sower axle's no-side-slip condition only
+    // lets it turn while rolling): it stays at its symmetric value 0, like x, y and yaw.
     let mut stiff = vec!["front.z", "front.roll", "front.pitch", "oscillation"];
     if config.sower.is_some() {
-        stiff.extend(["hitch.roll", "hitch.pitch", "hitch.yaw"]);
+        stiff.extend(["hitch.roll", "hitch.pitch"]);
     }
     let mut analysis = modes(&assembly.model, &state.q, &stiff)?;
     for m in &mut analysis.modes {
