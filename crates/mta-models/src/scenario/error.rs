@@ -93,7 +93,7 @@ pub enum ScenarioError {
         reason: &'static str,
     },
     /// A value outside its physical range.
-    #[error("{}: {key}: {reason}, got {value}{origin}", file.display())]
+    #[error("{}: {key}: {reason}, got {}{origin}", file.display(), short(*value))]
     Invalid {
         /// The file.
         file: PathBuf,
@@ -185,5 +185,16 @@ impl ScenarioError {
             Self::UnknownFieldKind { .. } => Some("field.kind"),
             Self::Io { .. } | Self::Syntax { .. } | Self::BadOverride { .. } => None,
         }
+    }
+}
+
+/// `x` as written by a person: `1e308` rather than its 309 digits, `1e-12` rather than
+/// `0.000000000001`; ordinary values as `Display` prints them.
+fn short(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-6..1e16).contains(&a) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
     }
 }
