@@ -30,6 +30,10 @@
 //!   empty cells for figures that could not be computed (or no sower). Rebuilt from all case
 //!   summaries at the end of every run, written to `summary.csv.tmp` and renamed.
 //!
+//! `--set KEY=VALUE` (as for `mta simulate`) applies to every case, before its own values;
+//! it is part of the case's overrides (so a rerun with other `--set` values does not reuse
+//! the old results).
+//!
 //! Resumable: a case whose `summary.json` exists is skipped (a `summary.json` is only
 //! written once its run is complete). A `summary.json` written with other overrides (the
 //! sweep file changed) is an error rather than being reused or overwritten. `--shard K/N`
@@ -66,6 +70,10 @@ pub struct SweepArgs {
     /// Run only the cases with index % N == K - 1 (1 <= K <= N).
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
+    /// Override `KEY=VALUE` applied to every case before its swept values (repeatable), e.g.
+    /// `--set run.duration=5`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Print one JSON object (cases, run, skipped, failed, ...) on standard output.
     #[arg(long)]
     pub json: bool,
@@ -106,7 +114,7 @@ pub enum SweepError {
         /// The case's overrides, space separated.
         overrides: String,
         /// The scenario loader's error.
-        source: mta_models::scenario::ScenarioError,
+        source: Box<mta_models::scenario::ScenarioError>,
     },
     /// A command-line value is out of range.
     #[error("{option} {value}: {reason}")]
@@ -440,14 +448,20 @@ pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
     };
     let sweep = Sweep::load(&args.sweep)?;
     let total = sweep.len();
-    let cases: Vec<Case> = (0..total).map(|i| sweep.case(i)).collect();
+    let cases: Vec<Case> = (0..total)
+        .map(|i| {
+            let mut c = sweep.case(i);
+            c.overrides.splice(0..0, args.set.iter().cloned());
+            c
+        })
+        .collect();
     // Check every case before running any.
     for c in &cases {
         Scenario::load(&sweep.base, &c.overrides).map_err(|source| SweepError::Case {
             file: sweep.file.clone(),
             index: c.index,
             overrides: c.overrides.join(" "),
-            source,
+            source: Box::new(source),
         })?;
     }
     let selected: Vec<&Case> = cases.iter().filter(|c| c.index % n == k - 1).collect();

@@ -1,0 +1,272 @@
+//! `mta sweep`: the cartesian product in row-major order, summary.csv, resuming, shards,
+//! identical results for any number of jobs, and one-line errors (exit 2).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn mta(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mta"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("runs")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mta-cli-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A short base scenario (0.5 s of the assembly on the seedbed) and a 2 x 2 sweep over it.
+fn sweep_file(dir: &Path) -> PathBuf {
+    std::fs::write(
+        dir.join("base.toml"),
+        "[run]\nduration = 0.5\nsample_rate = 200.0\nmethod = \"dopri5\"\nrtol = 1e-6\n\n\
+         [field]\nkind = \"paper-seedbed\"\n\n[sower]\npreset = \"Vega-8 Profi\"\n",
+    )
+    .unwrap();
+    let sweep = dir.join("sweep.toml");
+    std::fs::write(
+        &sweep,
+        "base = \"base.toml\"\n\n[parameters]\n\"run.speed\" = [2.0, 2.8]\n\
+         \"tractor.tyre.stiffness\" = [350e3, 450e3]\n",
+    )
+    .unwrap();
+    sweep
+}
+
+fn run_json(args: &[&str]) -> Value {
+    let o = mta(args);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+fn sweep(file: &Path, out: &Path, extra: &[&str]) -> Value {
+    let mut args = vec![
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    run_json(&args)
+}
+
+fn case_dirs(out: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(out)
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.unwrap().file_name().into_string().unwrap();
+            name.starts_with("case-").then_some(name)
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn sweep_rows_resume_shards_and_jobs() {
+    let dir = temp_dir("main");
+    let file = sweep_file(&dir);
+
+    // 2 x 2 with two jobs.
+    let a = dir.join("a");
+    let r = sweep(&file, &a, &["--jobs", "2"]);
+    assert_eq!(
+        (&r["cases"], &r["run"], &r["skipped"], &r["failed"]),
+        (&4.into(), &4.into(), &0.into(), &0.into())
+    );
+    let summary = std::fs::read_to_string(a.join("summary.csv")).unwrap();
+    let lines: Vec<&str> = summary.lines().collect();
+    assert_eq!(lines.len(), 5, "{summary}");
+    let header: Vec<&str> = lines[0].split(',').collect();
+    assert_eq!(
+        &header[..3],
+        ["case", "run.speed", "tractor.tyre.stiffness"]
+    );
+    for col in [
+        "tractor.az.peak1.frequency",
+        "tractor.az.peak1.density",
+        "sower.az.peak1.frequency",
+        "tractor.az.rms",
+        "tractor.az.wk_rms",
+        "sower.az.wk_rms",
+        "tyre_force_max",
+        "rd_min",
+        "liftoff_time",
+    ] {
+        assert!(header.contains(&col), "{col} not in {header:?}");
+    }
+    // Row-major in the file's key order: the last key varies fastest.
+    let expected = [
+        ("0", 2.0, 350e3),
+        ("1", 2.0, 450e3),
+        ("2", 2.8, 350e3),
+        ("3", 2.8, 450e3),
+    ];
+    let wk = header
+        .iter()
+        .position(|h| *h == "tractor.az.wk_rms")
+        .unwrap();
+    for (line, (case, speed, stiffness)) in lines[1..].iter().zip(expected) {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells.len(), header.len(), "{line}");
+        assert_eq!(cells[0], case);
+        assert_eq!(cells[1].parse::<f64>().unwrap(), speed);
+        assert_eq!(cells[2].parse::<f64>().unwrap(), stiffness);
+        assert!(cells[wk].parse::<f64>().unwrap() > 0.0, "{line}");
+        // Each case's summary is the scenario run with its overrides.
+        let s: Value = serde_json::from_str(
+            &std::fs::read_to_string(a.join(format!("case-000{case}/summary.json"))).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(s["scenario"]["run"]["speed"].as_f64(), Some(speed));
+        assert_eq!(
+            s["scenario"]["tractor"]["tyre"]["stiffness"].as_f64(),
+            Some(stiffness)
+        );
+        assert_eq!(s["scenario"]["run"]["duration"].as_f64(), Some(0.5));
+    }
+
+    // A rerun skips every case and leaves the summaries untouched.
+    let mtimes = |out: &Path| -> Vec<std::time::SystemTime> {
+        (0..4)
+            .map(|i| {
+                std::fs::metadata(out.join(format!("case-000{i}/summary.json")))
+                    .unwrap()
+                    .modified()
+                    .unwrap()
+            })
+            .collect()
+    };
+    let before = mtimes(&a);
+    let r = sweep(&file, &a, &["--jobs", "2"]);
+    assert_eq!((&r["run"], &r["skipped"]), (&0.into(), &4.into()));
+    assert_eq!(mtimes(&a), before);
+    assert_eq!(
+        std::fs::read_to_string(a.join("summary.csv")).unwrap(),
+        summary
+    );
+    assert!(!a.join("summary.csv.tmp").exists());
+    // Results of other overrides are not reused.
+    assert_fails(
+        &[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            a.to_str().unwrap(),
+            "--set",
+            "run.duration=0.4",
+        ],
+        &["case-0000", "summary.json", "other parameters"],
+    );
+
+    // One job: bit-identical summary.
+    let b = dir.join("b");
+    sweep(&file, &b, &["--jobs", "1"]);
+    assert_eq!(
+        std::fs::read(b.join("summary.csv")).unwrap(),
+        summary.as_bytes()
+    );
+
+    // Shards 1/2 and 2/2 cover every case exactly once; together in one folder they give
+    // the same summary.
+    let (s1, s2) = (dir.join("s1"), dir.join("s2"));
+    let r1 = sweep(&file, &s1, &["--shard", "1/2"]);
+    let r2 = sweep(&file, &s2, &["--shard", "2/2"]);
+    assert_eq!((&r1["selected"], &r2["selected"]), (&2.into(), &2.into()));
+    assert_eq!(case_dirs(&s1), ["case-0000", "case-0002"]);
+    assert_eq!(case_dirs(&s2), ["case-0001", "case-0003"]);
+    let rows = |p: &Path| -> Vec<String> {
+        std::fs::read_to_string(p.join("summary.csv"))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(str::to_owned)
+            .collect()
+    };
+    let mut union = rows(&s1);
+    union.extend(rows(&s2));
+    union.sort();
+    assert_eq!(union, lines[1..]);
+    let s = dir.join("s");
+    sweep(&file, &s, &["--shard", "1/2"]);
+    let r = sweep(&file, &s, &["--shard", "2/2"]);
+    assert_eq!(r["rows"], 4);
+    assert_eq!(
+        std::fs::read_to_string(s.join("summary.csv")).unwrap(),
+        summary
+    );
+}
+
+/// Exit status 2 and exactly one line on stderr containing every `needle`.
+fn assert_fails(args: &[&str], needles: &[&str]) {
+    let o = mta(args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    assert!(
+        err.starts_with("mta: ") && !err.contains("panicked"),
+        "{err}"
+    );
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: `{n}` not in {err}");
+    }
+}
+
+#[test]
+fn bad_sweeps_are_one_line_exit_2() {
+    let dir = temp_dir("bad");
+    let good = sweep_file(&dir);
+    let out = dir.join("out");
+    let out = out.to_str().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_owned()
+    };
+    let missing = write(
+        "missing.toml",
+        "base = \"nowhere.toml\"\n[parameters]\n\"run.speed\" = [2.0]\n",
+    );
+    assert_fails(
+        &["sweep", &missing, "--out", out],
+        &["missing.toml", "base", "nowhere.toml"],
+    );
+    let unknown = write(
+        "unknown.toml",
+        "base = \"base.toml\"\n[parameters]\n\"run.sped\" = [2.0]\n",
+    );
+    assert_fails(
+        &["sweep", &unknown, "--out", out],
+        &["unknown.toml", "run.sped"],
+    );
+    let empty = write(
+        "empty.toml",
+        "base = \"base.toml\"\n[parameters]\n\"run.speed\" = []\n",
+    );
+    assert_fails(
+        &["sweep", &empty, "--out", out],
+        &["empty.toml", "run.speed", "empty list"],
+    );
+    let no_base = write("nobase.toml", "[parameters]\n\"run.speed\" = [2.0]\n");
+    assert_fails(&["sweep", &no_base, "--out", out], &["nobase.toml", "base"]);
+    let good = good.to_str().unwrap();
+    for shard in ["3/2", "0/2", "1/0", "half"] {
+        assert_fails(
+            &["sweep", good, "--out", out, "--shard", shard],
+            &["--shard", shard],
+        );
+    }
+    assert!(!Path::new(out).exists(), "nothing written on bad input");
+}
