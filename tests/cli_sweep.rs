@@ -270,3 +270,30 @@ fn bad_sweeps_are_one_line_exit_2() {
     }
     assert!(!Path::new(out).exists(), "nothing written on bad input");
 }
+
+#[test]
+fn cases_are_row_major_in_the_files_key_order() {
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/assembly-seedbed.toml");
+    // Keys deliberately not in alphabetical order; one written as nested tables.
+    let text = format!(
+        "base = {:?}\n[parameters]\n\"tractor.tyre.stiffness\" = [350e3, 450e3, 550e3]\n\
+         run.speed = [2.0, 2.8]\n\"run.method\" = [\"dopri5\"]\n",
+        base.to_str().unwrap()
+    );
+    let s = mta::sweep_cmd::Sweep::parse(&text, Path::new("inline.toml")).unwrap();
+    let keys: Vec<&str> = s.parameters.iter().map(|(k, _)| k.as_str()).collect();
+    assert_eq!(keys, ["tractor.tyre.stiffness", "run.speed", "run.method"]);
+    assert_eq!(s.len(), 6);
+    let c = s.case(3);
+    assert_eq!(
+        c.overrides,
+        [
+            "tractor.tyre.stiffness=450000.0",
+            "run.speed=2.8",
+            "run.method=\"dopri5\""
+        ]
+    );
+    let c = s.case(5);
+    assert_eq!(c.overrides[0], "tractor.tyre.stiffness=550000.0");
+    assert_eq!(c.overrides[1], "run.speed=2.8");
+}
