@@ -17,7 +17,7 @@
 //!    $f(y) = (\dot q, \dot v)$ with $y = (q, v)$ ([`appell::simulation`]), is differentiated
 //!    at $y^* = (q^*, 0)$ by central differences,
 //!    $$J_{:,i} = \frac{f(y^* + h_i e_i) - f(y^* - h_i e_i)}{2 h_i},\qquad
-//!      h_i = \epsilon\,\max(1, |y^*_i|),\ \epsilon = 10^{-6},$$
+//!    h_i = \epsilon\,\max(1, |y^*_i|),\ \epsilon = 10^{-6},$$
 //!    with the partition of the pseudo-velocities chosen once at $q^*$ and kept. The
 //!    truncation error is $O(h^2 f''') \approx 10^{-12}$ and the rounding error
 //!    $O(\varepsilon_{mach} |f| / h) \approx 10^{-10}$ relative: the entries are good to

@@ -13,7 +13,7 @@ use appell::{
     Vec3, WORLD, Workspace,
 };
 use mta_models::assembly::{Assembly, AssemblyConfig};
-use mta_models::modes::{assembly_modes, modes};
+use mta_models::modes::{Mode, assembly_modes, modes};
 use mta_models::params::TractorParams;
 use mta_models::ride::oscillation::free_decay;
 use mta_models::terrain::Flat;
@@ -210,4 +210,86 @@ fn tractor_roll_mode_matches_a_free_decay() {
     );
     assert!(rel < 0.03, "roll: {f} Hz vs {} Hz", roll.frequency_hz);
     assert!((decay.damping_ratio - roll.damping_ratio).abs() < 0.01);
+}
+
+/// The mode whose largest non-spin component is `name`.
+fn mode_of<'a>(r: &'a mta_models::modes::ModalAnalysis, name: &str) -> &'a Mode {
+    r.modes
+        .iter()
+        .find(|m| {
+            m.shape
+                .iter()
+                .filter(|(n, _)| !n.starts_with("spin_"))
+                .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+                .is_some_and(|(n, _)| n == name)
+        })
+        .unwrap_or_else(|| panic!("no {name} mode in {:?}", r.modes))
+}
+
+#[test]
+fn tractor_preset_against_the_hand_calculations() {
+    let preset = AssemblyConfig {
+        tractor: TractorParams::khtz_242k(),
+        sower: None,
+        speed: 2.8,
+    };
+    let (r, regularised) = assembly_modes(&preset).unwrap();
+    assert!(regularised);
+    assert!(r.residual < 1e-9, "residual {}", r.residual);
+    assert_eq!(
+        r.kept,
+        ["front.z", "front.roll", "front.pitch", "oscillation"]
+    );
+    // The regularised constant rolling resistance gives the smooth form's modes.
+    let (s, _) = assembly_modes(&AssemblyConfig {
+        tractor: smooth_tractor(),
+        ..preset.clone()
+    })
+    .unwrap();
+    for (a, b) in r.modes.iter().zip(&s.modes) {
+        assert!((a.frequency_hz - b.frequency_hz).abs() < 1e-9 * a.frequency_hz);
+    }
+    // docs/models.md, "Consistency checks": heave sqrt(4 C_w / m)/2 pi = 2.30 Hz, pitch on
+    // the tyres about the CoM 2.8 Hz (0.35 s).
+    let bounce = mode_of(&r, "bounce");
+    assert!(
+        (bounce.frequency_hz / 2.30 - 1.0).abs() < 0.01,
+        "{bounce:?}"
+    );
+    let pitch = mode_of(&r, "pitch");
+    assert!(
+        (1.0 / pitch.frequency_hz / 0.35 - 1.0).abs() < 0.03,
+        "{pitch:?}"
+    );
+    // With the pin locked the tractor rolls as one body: 0.58 s (1.73 Hz).
+    let mut locked = preset.clone();
+    locked.tractor.oscillation_stiffness = 1e9;
+    let (l, _) = assembly_modes(&locked).unwrap();
+    let roll = mode_of(&l, "roll");
+    assert!((roll.frequency_hz / 1.73 - 1.0).abs() < 0.03, "{roll:?}");
+    for m in r.modes.iter().chain(&l.modes) {
+        assert!(m.damping_ratio > 0.0 && m.damping_ratio < 1.0, "{m:?}");
+    }
+}
+
+#[test]
+fn assembly_with_the_sower_has_damped_modes() {
+    let config = AssemblyConfig {
+        tractor: TractorParams::khtz_242k(),
+        sower: Some(mta_models::params::SowerParams::vega_8_profi()),
+        speed: 2.8,
+    };
+    let (r, _) = assembly_modes(&config).unwrap();
+    assert!(r.residual < 1e-9, "residual {}", r.residual);
+    assert!(r.modes.len() >= 5, "{:?}", r.modes);
+    assert!(
+        r.modes
+            .windows(2)
+            .all(|w| w[0].frequency_hz <= w[1].frequency_hz)
+    );
+    for m in &r.modes {
+        assert!(m.damping_ratio > 0.0 && m.damping_ratio < 1.0, "{m:?}");
+        assert!(m.shape.iter().any(|(_, x)| *x == 1.0));
+    }
+    assert!(r.kept.iter().any(|k| k == "hitch.pitch"));
 }
