@@ -8,11 +8,12 @@
 //!   [`TwoTrackSamples::write_csv`].
 //! * `mta profile analyse FILE.csv [--speed V] [--plot FILE.png] [--json]` reads such a file
 //!   ([`TwoTrackSamples::read_csv`]; a non-uniform grid is resampled linearly onto a uniform
-//!   one with the mean spacing) and reports per track the range, median and standard deviation
-//!   ([`ProfileStats`]), the spatial PSD (one-sided [`Periodogram`], mean removed, cycles/m,
-//!   m³), its four highest amplitude peaks (cycles/m and Hz at `--speed`), and an ISO 8608
-//!   class estimate ([`iso8608_fit`], the class nearest on a log scale). With `--plot` a PNG/SVG of the profile and its PSD.
-//!   `--json` prints one JSON object (see [`Analysis`]) instead of the text report.
+//!   one with the finest spacing of the file) and reports per track the range, median and
+//!   standard deviation ([`ProfileStats`]), the spatial PSD (one-sided [`Periodogram`], mean
+//!   removed, cycles/m, m³), its four highest amplitude peaks (cycles/m and Hz at `--speed`),
+//!   and an ISO 8608 class estimate ([`iso8608_fit`], the class nearest on a log scale). With
+//!   `--plot` a PNG/SVG of the profile and its PSD. `--json` prints one JSON object (see
+//!   [`Analysis`]) instead of the text report.
 
 use std::path::{Path, PathBuf};
 
@@ -388,14 +389,22 @@ pub fn analyse(s: &TwoTrackSamples, speed: f64, file: &str) -> Result<Analysis, 
         .distance
         .windows(2)
         .all(|w| ((w[1] - w[0]) - dx).abs() <= 1e-6 * dx);
-    let (distance, left, right) = if uniform {
-        (s.distance.clone(), s.left.clone(), s.right.clone())
+    let (distance, left, right, dx) = if uniform {
+        (s.distance.clone(), s.left.clone(), s.right.clone(), dx)
     } else {
+        // The finest spacing of the file (at most 1e7 samples).
+        let finest = s
+            .distance
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min);
+        let m = (((d1 - d0) / finest).round() as usize).clamp(n - 1, 10_000_000) + 1;
+        let dx = (d1 - d0) / (m - 1) as f64;
         let (l, r) = s.clone().into_profiles()?;
-        let grid: Vec<f64> = (0..n).map(|j| d0 + j as f64 * dx).collect();
+        let grid: Vec<f64> = (0..m).map(|j| d0 + j as f64 * dx).collect();
         let left = grid.iter().map(|&x| l.h(x)).collect();
         let right = grid.iter().map(|&x| r.h(x)).collect();
-        (grid, left, right)
+        (grid, left, right, dx)
     };
     let bad = || {
         argument(
@@ -412,7 +421,7 @@ pub fn analyse(s: &TwoTrackSamples, speed: f64, file: &str) -> Result<Analysis, 
     };
     Ok(Analysis {
         file: file.to_string(),
-        samples: n,
+        samples: distance.len(),
         spacing: dx,
         length: d1 - d0,
         resampled: !uniform,
