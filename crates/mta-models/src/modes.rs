@@ -21,7 +21,10 @@
 //!    with the partition of the pseudo-velocities chosen once at $q^*$ and kept. The
 //!    truncation error is $O(h^2 f''') \approx 10^{-12}$ and the rounding error
 //!    $O(\varepsilon_{mach} |f| / h) \approx 10^{-10}$ relative: the entries are good to
-//!    about $10^{-8}$ relative.
+//!    about $10^{-8}$ relative (a rigid body on springs reproduces its analytic frequencies
+//!    to $10^{-11}$). For the tractor a tenfold step changes the entries of the wheel-slip
+//!    columns by $3\cdot10^{-6}$ (the tyre inverts its skid polynomial iteratively) and the
+//!    oscillatory eigenvalues by $6\cdot10^{-9}$.
 //! 3. **Reduction.** A coordinate whose column of $J$ is zero (nothing depends on it:
 //!    $x$, $y$, yaw, the spin angles) or whose row is zero (it cannot move: the driven ψ)
 //!    contributes an eigenvalue 0 and is removed exactly (the characteristic polynomial
@@ -232,6 +235,12 @@ pub fn equilibrium(
 /// The Jacobian $\partial f/\partial y$ of the first-order system at $(q, v = 0)$, by central
 /// differences with the step [`STEP`] scaled by $\max(1, |y_i|)$.
 pub fn jacobian(model: &Model, q: &[f64]) -> Result<DMatrix<f64>, ModesError> {
+    jacobian_with_step(model, q, STEP)
+}
+
+/// [`jacobian`] with the relative step `step` instead of [`STEP`] (to check the
+/// differences' accuracy).
+pub fn jacobian_with_step(model: &Model, q: &[f64], step: f64) -> Result<DMatrix<f64>, ModesError> {
     let (nq, nv) = (model.nq(), model.nv());
     let n = nq + nv;
     let mut ws = Workspace::new(model);
@@ -241,7 +250,7 @@ pub fn jacobian(model: &Model, q: &[f64]) -> Result<DMatrix<f64>, ModesError> {
     let mut jac = DMatrix::zeros(n, n);
     let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
     for i in 0..n {
-        let h = STEP * y[i].abs().max(1.0);
+        let h = step * y[i].abs().max(1.0);
         let y0 = y[i];
         y[i] = y0 + h;
         rhs(model, &mut ws, &y, &mut fp)?;

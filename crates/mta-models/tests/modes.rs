@@ -293,3 +293,54 @@ fn assembly_with_the_sower_has_damped_modes() {
     }
     assert!(r.kept.iter().any(|k| k == "hitch.pitch"));
 }
+
+#[test]
+fn the_linearisation_does_not_depend_on_the_step() {
+    use mta_models::modes::{STEP, jacobian_with_step};
+    let config = AssemblyConfig {
+        tractor: smooth_tractor(),
+        sower: None,
+        speed: 0.0,
+    };
+    let (r, _) = assembly_modes(&config).unwrap();
+    let flat = Flat::new(0.0);
+    let assembly = Assembly::build(&config, Arc::new(flat)).unwrap();
+    let model = &assembly.model;
+    let a = jacobian_with_step(model, &r.equilibrium, STEP).unwrap();
+    let b = jacobian_with_step(model, &r.equilibrium, 10.0 * STEP).unwrap();
+    // Entries, relative to the largest entry of their column (neutral columns, zero to
+    // rounding, left out).
+    let big = a.amax();
+    let mut worst = 0.0f64;
+    for c in 0..a.ncols() {
+        let scale = a.column(c).amax();
+        if scale > 1e-7 * big {
+            worst = worst.max((a.column(c) - b.column(c)).amax() / scale);
+        }
+    }
+    // The oscillatory eigenvalues.
+    let pairs = |m: &nalgebra::DMatrix<f64>| {
+        let mut v: Vec<_> = m
+            .complex_eigenvalues()
+            .iter()
+            .filter(|l| l.im > 1.0)
+            .copied()
+            .collect();
+        v.sort_by(|x, y| x.im.total_cmp(&y.im));
+        v
+    };
+    let (ea, eb) = (pairs(&a), pairs(&b));
+    assert_eq!(ea.len(), 4);
+    assert_eq!(ea.len(), eb.len());
+    let shift = ea
+        .iter()
+        .zip(&eb)
+        .map(|(x, y)| (x - y).norm() / x.norm())
+        .fold(0.0f64, f64::max);
+    println!(
+        "10x step: entries change by {worst:.1e} (relative), oscillatory eigenvalues by \
+         {shift:.1e}"
+    );
+    assert!(worst < 1e-5, "{worst:e}");
+    assert!(shift < 1e-7, "{shift:e}");
+}
