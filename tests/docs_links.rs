@@ -139,7 +139,10 @@ fn relative_links_point_at_existing_files() {
         assert!(doc.exists(), "{} is missing", doc.display());
         checked += check_document(&doc, &mut broken);
     }
-    assert!(checked > 10, "only {checked} links found: is the parser broken?");
+    assert!(
+        checked > 10,
+        "only {checked} links found: is the parser broken?"
+    );
     assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
 }
 
@@ -164,7 +167,13 @@ fn the_link_parser_finds_what_it_should() {
     let targets: Vec<String> = link_targets(text).into_iter().map(|(_, t)| t).collect();
     assert_eq!(
         targets,
-        ["docs/a.md#x", "pic.png \"t\"", "https://x.y", "#top", "b(1).md"]
+        [
+            "docs/a.md#x",
+            "pic.png \"t\"",
+            "https://x.y",
+            "#top",
+            "b(1).md"
+        ]
     );
     let local: Vec<&str> = targets.iter().filter_map(|t| local_path(t)).collect();
     assert_eq!(local, ["docs/a.md", "pic.png", "b(1).md"]);
