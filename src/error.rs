@@ -25,7 +25,7 @@ pub enum CliError {
         source: appell::urdf::UrdfError,
     },
     /// A JSON file is malformed.
-    #[error("{}: malformed JSON: {source}", path.display())]
+    #[error("{}: malformed JSON: {}", path.display(), escape_control(&source.to_string()))]
     Json {
         /// The file.
         path: PathBuf,
@@ -96,4 +96,18 @@ fn with_causes(e: &dyn std::error::Error) -> String {
         cause = c.source();
     }
     s
+}
+
+/// `s` with its control characters escaped: a key or value quoted from a file (a JSON key
+/// with a line break in it) cannot split the one-line message.
+fn escape_control(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }

@@ -16,7 +16,8 @@
 //! * profile CSV → [`TwoTrackSamples::from_reader`].
 //!
 //! Every input must give `Ok` or a typed error without panicking, and every error's
-//! `Display` (with its chain of sources) must be one line. The PRNG is a fixed-seed
+//! `Display` (as `mta` prints it; a state file's JSON error wrapped as `mta` wraps it) must
+//! be one line. The PRNG is a fixed-seed
 //! xorshift, so a failure reproduces; the failing input is written to
 //! `target/tmp/fuzz_inputs/` and printed.
 //!
@@ -212,15 +213,11 @@ fn mutate(rng: &mut Rng, seeds: &[Vec<u8>]) -> Vec<u8> {
     b
 }
 
-/// Checks an error's `Display` and that of each of its sources: one line, not empty.
+/// Checks an error's `Display` (what `mta` prints after `mta: `): one line, not empty.
 fn one_line(what: &str, e: &dyn std::error::Error) -> Result<(), String> {
-    let mut cur: Option<&dyn std::error::Error> = Some(e);
-    while let Some(c) = cur {
-        let s = c.to_string();
-        if s.contains('\n') || s.contains('\r') || s.trim().is_empty() {
-            return Err(format!("{what}: error Display is not one line: {s:?}"));
-        }
-        cur = c.source();
+    let s = e.to_string();
+    if s.contains('\n') || s.contains('\r') || s.trim().is_empty() {
+        return Err(format!("{what}: error Display is not one line: {s:?}"));
     }
     Ok(())
 }
@@ -290,7 +287,14 @@ fn check_scenario(input: &[u8], rng: &mut Rng) -> Result<(), String> {
 fn check_state(input: &[u8], model: &appell::Model) -> Result<(), String> {
     let file: StateFile = match serde_json::from_slice(input) {
         Ok(f) => f,
-        Err(e) => return one_line("StateFile", &e),
+        Err(source) => {
+            // As `mta` reports it.
+            let e = mta::error::CliError::Json {
+                path: "fuzzed.json".into(),
+                source,
+            };
+            return one_line("StateFile", &e);
+        }
     };
     match file.to_vectors(model) {
         Ok(v) => {

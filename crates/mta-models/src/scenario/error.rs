@@ -159,7 +159,7 @@ pub enum ScenarioError {
         origin: Origin,
     },
     /// The field could not be built (bad parameter, unreadable or malformed CSV profile).
-    #[error("{}: {key}: {source}", file.display())]
+    #[error("{}: {key}: {}", file.display(), super::merge::escape_control(&source.to_string()))]
     Terrain {
         /// The file.
         file: PathBuf,

@@ -32,7 +32,7 @@ impl Ctx<'_> {
         ScenarioError::UnknownKey {
             file: self.file.to_path_buf(),
             origin: self.origin(&key),
-            key,
+            key: escape_control(&key),
         }
     }
     pub fn wrong_type(&self, key: String, expected: &'static str, found: &Value) -> ScenarioError {
@@ -41,7 +41,7 @@ impl Ctx<'_> {
             origin: self.origin(&key),
             expected,
             found: describe(found),
-            key,
+            key: escape_control(&key),
         }
     }
     pub fn invalid(&self, key: String, reason: &'static str, value: f64) -> ScenarioError {
@@ -50,7 +50,7 @@ impl Ctx<'_> {
             origin: self.origin(&key),
             reason,
             value,
-            key,
+            key: escape_control(&key),
         }
     }
     pub fn value_error(&self, key: String, message: &str) -> ScenarioError {
@@ -58,19 +58,38 @@ impl Ctx<'_> {
             file: self.file.to_path_buf(),
             origin: self.origin(&key),
             message: one_line(message),
-            key,
+            key: escape_control(&key),
         }
     }
 }
 
-/// `message` on one line.
+/// `message` on one line (any control character left, such as a lone `\r` in a quoted
+/// value, escaped).
 pub(crate) fn one_line(message: &str) -> String {
-    message
+    let joined = message
         .lines()
         .map(str::trim)
         .filter(|l| !l.is_empty())
         .collect::<Vec<_>>()
-        .join("; ")
+        .join("; ");
+    escape_control(&joined)
+}
+
+/// `s` with its control characters escaped (`\n`, `\r`, `\u{0}`): user text (a quoted key,
+/// a value, a path) cannot break an error message over lines.
+pub(crate) fn escape_control(s: &str) -> String {
+    if !s.chars().any(char::is_control) {
+        return s.to_string();
+    }
+    s.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 /// `prefix.key`.

@@ -458,7 +458,7 @@ fn preset_of<P>(
         file: ctx.file.to_path_buf(),
         origin: ctx.origin(&key),
         key,
-        value: name,
+        value: merge::escape_control(&name),
         expected: expected_names,
     })
 }
@@ -502,7 +502,7 @@ fn field(
     if !FIELD_KINDS.contains(&kind.as_str()) {
         return Err(ScenarioError::UnknownFieldKind {
             file: ctx.file.to_path_buf(),
-            value: kind,
+            value: merge::escape_control(&kind),
             origin: ctx.origin("field.kind"),
         });
     }
