@@ -142,17 +142,24 @@ fn smooth_tractor() -> TractorParams {
     t
 }
 
-/// Front-frame roll after a small roll offset from the equilibrium (rear half level), at zero
-/// speed on flat ground, sampled at `rate` Hz for `duration` s.
-fn roll_decay(config: &AssemblyConfig, q_eq: &[f64], duration: f64, rate: f64) -> Vec<f64> {
+/// Coordinate `observe` after offsets `offsets` (name, value) from the equilibrium, at rest
+/// on flat ground, sampled at `rate` Hz for `duration` s.
+fn free_motion(
+    config: &AssemblyConfig,
+    q_eq: &[f64],
+    offsets: &[(&str, f64)],
+    observe: &str,
+    duration: f64,
+    rate: f64,
+) -> Vec<f64> {
     let flat = Flat::new(0.0);
     let assembly = Assembly::build(config, Arc::new(flat)).unwrap();
     let model = &assembly.model;
     let mut q = q_eq.to_vec();
-    let roll = model.q_index("front.roll").unwrap();
-    let osc = model.q_index("oscillation").unwrap();
-    q[roll] += 0.01;
-    q[osc] -= 0.01;
+    for (name, dx) in offsets {
+        q[model.q_index(name).unwrap()] += dx;
+    }
+    let k = model.q_index(observe).unwrap();
     let state = State {
         t: 0.0,
         q,
@@ -166,11 +173,23 @@ fn roll_decay(config: &AssemblyConfig, q_eq: &[f64], duration: f64, rate: f64) -
     };
     let mut x = Vec::new();
     let mut observer = |_m: &Model, _ws: &Workspace, _t: f64, q: &[f64], _u: &[f64], _v: &[f64]| {
-        x.push(q[roll]);
+        x.push(q[k]);
         ControlFlow::Continue(())
     };
     simulate(model, &state, duration, &options, &mut observer).unwrap();
     x
+}
+
+/// Front-frame roll after a small roll offset from the equilibrium (rear half level).
+fn roll_decay(config: &AssemblyConfig, q_eq: &[f64], duration: f64, rate: f64) -> Vec<f64> {
+    free_motion(
+        config,
+        q_eq,
+        &[("front.roll", 0.01), ("oscillation", -0.01)],
+        "front.roll",
+        duration,
+        rate,
+    )
 }
 
 #[test]
@@ -343,4 +362,36 @@ fn the_linearisation_does_not_depend_on_the_step() {
     );
     assert!(worst < 1e-5, "{worst:e}");
     assert!(shift < 1e-7, "{shift:e}");
+}
+
+#[test]
+fn tractor_bounce_and_pitch_modes_match_free_decays() {
+    let config = AssemblyConfig {
+        tractor: smooth_tractor(),
+        sower: None,
+        speed: 0.0,
+    };
+    let (r, _) = assembly_modes(&config).unwrap();
+    let rate = 400.0;
+    for (label, coordinate) in [("bounce", "front.z"), ("pitch", "front.pitch")] {
+        let mode = mode_of(&r, label);
+        let value = |n: &str| mode.shape.iter().find(|(m, _)| m == n).unwrap().1;
+        // Start in the mode's shape (positions only), largest of z, pitch = 1 cm / 10 mrad.
+        let scale = 0.01 / value(label).abs();
+        let offsets = [
+            ("front.z", scale * value("bounce")),
+            ("front.pitch", scale * value("pitch")),
+        ];
+        let eq = &r.equilibrium;
+        let x = free_motion(&config, eq, &offsets, coordinate, 3.0, rate);
+        let level = eq[r.coordinates.iter().position(|n| n == coordinate).unwrap()];
+        let decay = free_decay(&x, rate, Some(level)).unwrap();
+        let f = decay.natural_frequency();
+        let rel = (f - mode.frequency_hz).abs() / mode.frequency_hz;
+        println!(
+            "{label}: modes {:.4} Hz, zeta {:.4}; free decay {f:.4} Hz, zeta {:.4}; rel {rel:.1e}",
+            mode.frequency_hz, mode.damping_ratio, decay.damping_ratio
+        );
+        assert!(rel < 0.03, "{label}: {f} Hz vs {} Hz", mode.frequency_hz);
+    }
 }
