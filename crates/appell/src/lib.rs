@@ -5,12 +5,12 @@
 //! `appell` builds a tree of rigid bodies from fixed, revolute, prismatic, spherical and free
 //! joints (by hand or from URDF), and for any state gives
 //!
-//! * the **structural matrices** $W_{C,i}$ ($v_{C_i} = W_{C,i}\,u$, world axes) and
-//!   $W_{\omega,i}$ ($\omega_i^{(i)} = W_{\omega,i}\,u$, body axes) of every body, with the
+//! * the **structural matrices** $W_{C,i}$ ($v_{C_i} = W_{C,i} u$, world axes) and
+//!   $W_{\omega,i}$ ($\omega_i^{(i)} = W_{\omega,i} u$, body axes) of every body, with the
 //!   velocity-product accelerations $a^0_{C_i}$, $\varepsilon^0_i$;
 //! * the mass matrix $M$ (CRBA), the bias $h$ (RNEA), forward dynamics (ABA or CRBA +
 //!   Cholesky), energies;
-//! * under velocity constraints $A(q,t)\,u = b(q,t)$ (knife edges, rolling contacts,
+//! * under velocity constraints $A(q,t) u = b(q,t)$ (knife edges, rolling contacts,
 //!   prescribed joint motion), the pseudo-velocities $u = G v + g$ and the reduced (Maggi)
 //!   equations $\tilde M \dot v = \tilde F$ with $\tilde M = G^T M G$;
 //! * time integration (DOPRI5, DOP853, RK4, Radau IIA) and a simulation driver that samples
@@ -99,7 +99,7 @@
 //! |---|---|
 //! | the tree: bodies, joints, frames, constraints, force elements, gravity; immutable once built | [`Model`], built by [`ModelBuilder`] (bodies and joints by name, parents before or after children; [`WORLD`] is the fixed root), or by [`urdf`] (feature `urdf`) |
 //! | mass, centre of mass and central inertia of a body | [`Inertia`]; spatial algebra in [`spatial`] ([`Transform`], [`Motion`], [`Force`], [`SpatialInertia`]) |
-//! | how a joint moves, its $q$ and $u$ (the table in [`JointKind`]); $\dot q = H(q)\,u$ | [`JointKind`]: `Fixed`, `Revolute`, `Prismatic`, `Spherical` (Cardan angles), `Free` |
+//! | how a joint moves, its $q$ and $u$ (the table in [`JointKind`]); $\dot q = H(q) u$ | [`JointKind`]: `Fixed`, `Revolute`, `Prismatic`, `Spherical` (Cardan angles), `Free` |
 //! | the state integrated: time, coordinates, independent velocities | [`State`] ($v = u$ without constraints, the pseudo-velocities with) |
 //! | every buffer of an evaluation, and its results | [`Workspace`]: poses, velocities, $W_C$, $W_\omega$, $M$, $h$, $A$, $b$, $\gamma$, $G$, $g$, $\tilde M$, $\tilde F$, $\dot v$ |
 //! | kinematics and structural matrices | [`kinematics::update_kinematics`], [`structural::update_structural`], [`Workspace::w_c`], [`Workspace::w_omega`], [`structural::point_jacobian`] |
