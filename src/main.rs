@@ -469,9 +469,7 @@ fn main() -> ExitCode {
             return ExitCode::SUCCESS;
         }
         Err(e) if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
-            eprintln!(
-                "mta: a command is required (see mta --help)"
-            );
+            eprintln!("mta: a command is required (see mta --help)");
             return ExitCode::from(2);
         }
         Err(e) => {
