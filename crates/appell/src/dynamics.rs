@@ -477,13 +477,19 @@ pub fn forward_dynamics_crba<'w>(
     }
     ws.chol.copy_from(&ws.mass);
     cholesky_in_place(&mut ws.chol).ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
-    cholesky_solve(&ws.chol, &mut ws.udot);
+    cholesky_solve(&ws.chol, ws.udot.as_mut_slice());
     Ok(&ws.udot)
 }
 
 /// In-place Cholesky factorization $A = L L^T$ (lower triangle of `a` overwritten by $L$);
-/// `None` when $A$ is not positive definite. Allocation-free.
-pub fn cholesky_in_place(a: &mut nalgebra::DMatrix<f64>) -> Option<()> {
+/// `None` when $A$ is not positive definite. Works on a matrix or a square view of one
+/// (the reduced equations factor the leading block of a preallocated buffer). Allocation-free.
+pub fn cholesky_in_place<S>(
+    a: &mut nalgebra::Matrix<f64, nalgebra::Dyn, nalgebra::Dyn, S>,
+) -> Option<()>
+where
+    S: nalgebra::StorageMut<f64, nalgebra::Dyn, nalgebra::Dyn>,
+{
     let n = a.nrows();
     for j in 0..n {
         let mut d = a[(j, j)];
@@ -507,7 +513,10 @@ pub fn cholesky_in_place(a: &mut nalgebra::DMatrix<f64>) -> Option<()> {
 }
 
 /// Solves $L L^T x = b$ in place with the factor of [`cholesky_in_place`].
-pub fn cholesky_solve(l: &nalgebra::DMatrix<f64>, b: &mut DVector<f64>) {
+pub fn cholesky_solve<S>(l: &nalgebra::Matrix<f64, nalgebra::Dyn, nalgebra::Dyn, S>, b: &mut [f64])
+where
+    S: nalgebra::Storage<f64, nalgebra::Dyn, nalgebra::Dyn>,
+{
     let n = l.nrows();
     for i in 0..n {
         let mut s = b[i];

@@ -574,7 +574,7 @@ fn reduced_with_u(
         ws.chol.copy_from(&ws.mass);
         cholesky_in_place(&mut ws.chol).ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
         red.vdot.copy_from(&red.tmp);
-        cholesky_solve(&ws.chol, &mut red.vdot);
+        cholesky_solve(&ws.chol, red.vdot.as_mut_slice());
         red.udot.copy_from(&red.vdot);
         return Ok(());
     }
@@ -588,10 +588,10 @@ fn reduced_with_u(
     let ok = {
         let mut f = fac.view_mut((0, 0), (nv, nv));
         f.copy_from(&red.mred);
-        chol_view(&mut f)
+        cholesky_in_place(&mut f).is_some()
     };
     if ok {
-        solve_view(&fac.view((0, 0), (nv, nv)), red.vdot.as_mut_slice());
+        cholesky_solve(&fac.view((0, 0), (nv, nv)), red.vdot.as_mut_slice());
     }
     ws.chol = fac;
     std::mem::swap(&mut red.mg, &mut l);
@@ -634,47 +634,6 @@ fn project(mass: &DMatrix<f64>, red: &mut Reduced) {
             f += g[(d, i)] * red.tmp[d];
         }
         red.fred[i] = f;
-    }
-}
-
-fn chol_view(a: &mut nalgebra::DMatrixViewMut<'_, f64>) -> bool {
-    let n = a.nrows();
-    for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
-        if d <= 0.0 || !d.is_finite() {
-            return false;
-        }
-        let l = d.sqrt();
-        a[(j, j)] = l;
-        for i in j + 1..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = s / l;
-        }
-    }
-    true
-}
-
-fn solve_view(l: &nalgebra::DMatrixView<'_, f64>, b: &mut [f64]) {
-    let n = l.nrows();
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[(i, k)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[(k, i)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
     }
 }
 
