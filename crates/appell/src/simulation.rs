@@ -250,43 +250,25 @@ pub fn simulate<O: Observer + ?Sized>(
         }
     });
     let settings = options.settings.clone();
+    // One monomorphised run per method.
+    macro_rules! run {
+        ($stepper:ident) => {
+            run_with(
+                $stepper::new(dim, settings),
+                &mut sim,
+                &mut sys,
+                state.t,
+                &y0,
+                t_end,
+                &mut rec,
+            )
+        };
+    }
     let result = match options.method {
-        Method::Dopri5 => run_with(
-            Dopri5::new(dim, settings),
-            &mut sim,
-            &mut sys,
-            state.t,
-            &y0,
-            t_end,
-            &mut rec,
-        ),
-        Method::Dop853 => run_with(
-            Dop853::new(dim, settings),
-            &mut sim,
-            &mut sys,
-            state.t,
-            &y0,
-            t_end,
-            &mut rec,
-        ),
-        Method::Rk4 => run_with(
-            Rk4::new(dim, settings),
-            &mut sim,
-            &mut sys,
-            state.t,
-            &y0,
-            t_end,
-            &mut rec,
-        ),
-        Method::Radau5 => run_with(
-            Radau5::new(dim, settings),
-            &mut sim,
-            &mut sys,
-            state.t,
-            &y0,
-            t_end,
-            &mut rec,
-        ),
+        Method::Dopri5 => run!(Dopri5),
+        Method::Dop853 => run!(Dop853),
+        Method::Rk4 => run!(Rk4),
+        Method::Radau5 => run!(Radau5),
     };
     if let Some(e) = rec.error.take() {
         return Err(e);
