@@ -347,7 +347,7 @@ impl Classic {
     }
 
     /// Joint velocities $u$ from the independent reference speeds at coordinates `q`:
-    /// solves $[A; S_i]\,u = [b; s_i]$.
+    /// solves $[A; S_i]\\,u = [b; s_i]$.
     pub fn joint_velocities(
         &self,
         q: &[f64],

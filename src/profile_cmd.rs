@@ -329,7 +329,7 @@ pub fn nearest_class(gd_n0: f64) -> Iso8608Class {
 
 /// Fits $G_d(n_0)$ to a one-sided displacement PSD $G_k$ at $n_k$ with the waviness fixed
 /// at $w = 2$, over the bins in $[0.011, 2.83]$ cycles/m: the weighted least-squares fit of
-/// $G_k \approx G_d(n_0)\,u_k$, $u_k = (n_k/n_0)^{-2}$, with weights $1/u_k$ (relative
+/// $G_k \approx G_d(n_0)\\,u_k$, $u_k = (n_k/n_0)^{-2}$, with weights $1/u_k$ (relative
 /// errors), $G_d(n_0) = \sum_k G_k / \sum_k u_k$ — the class line holding the profile's
 /// variance in the band. Exact for a profile generated from the class line; insensitive to
 /// bins holding only rounding noise. `None` if no bin lies in the band or the PSD there is

@@ -1,9 +1,9 @@
-//! Velocity constraints $A(q, t)\,u = b(q, t)$: the trait and the built-in constraints.
+//! Velocity constraints $A(q, t)\\,u = b(q, t)$: the trait and the built-in constraints.
 //!
 //! A constraint contributes rows to $A$ and $b$ from the configuration (phase one, after
 //! [`update_positions`](crate::kinematics::update_positions)) and, once the velocities are
 //! known, the matching entries of
-//! $$\gamma = \dot b - \dot A\,u,$$
+//! $$\gamma = \dot b - \dot A\\,u,$$
 //! the right-hand side of the differentiated constraint $A\dot u = \gamma$ (phase two, after
 //! [`update_kinematics`](crate::kinematics::update_kinematics)). $\gamma$ is formed from the
 //! velocity-product accelerations of the kinematics, never by finite differences.
@@ -60,7 +60,7 @@ impl Clone for Box<dyn Constraint> {
     }
 }
 
-/// A set of velocity constraints $A(q, t)\,u = b(q, t)$, linear in the joint velocities.
+/// A set of velocity constraints $A(q, t)\\,u = b(q, t)$, linear in the joint velocities.
 ///
 /// Implementations must be allocation-free in [`rows`](Self::rows) and
 /// [`gamma`](Self::gamma), and must not depend on anything but the model, the workspace's
@@ -127,7 +127,7 @@ pub enum Direction {
 }
 
 /// The velocity of a body point along a direction equals $b(t)$:
-/// $n^T W_P\, u = b(t)$, with
+/// $n^T W_P\\, u = b(t)$, with
 /// $\gamma = \dot b - \dot n \cdot v_P - n \cdot a^0_P$ ($a^0_P$: the point's
 /// velocity-product acceleration; $\dot n = \omega \times n$ for a body-fixed direction).
 ///
@@ -270,10 +270,10 @@ impl Plane {
 /// A thin wheel (disc of radius $r$, spin axis $a$ fixed in the wheel body through its centre
 /// $C$) rolling on a plane with normal $n$, eq. (1) of the paper.
 ///
-/// The contact point is $P = C + r\,d$ with $d = -(n - (n\cdot a)a)/|n - (n\cdot a)a|$, the
+/// The contact point is $P = C + r\\,d$ with $d = -(n - (n\cdot a)a)/|n - (n\cdot a)a|$, the
 /// longitudinal direction $e_1 = a \times n / |a \times n|$ and the lateral one
 /// $e_2 = n \times e_1$. With the rolling speed $\rho = -(\omega \times r d)\cdot e_1$ the rows are
-/// $$e_1 \cdot v_C = (1 - \delta)\,\rho \quad\text{(longitudinal, slip ratio } \delta(t)\text{)},\qquad
+/// $$e_1 \cdot v_C = (1 - \delta)\\,\rho \quad\text{(longitudinal, slip ratio } \delta(t)\text{)},\qquad
 ///   e_2 \cdot (v_C + \omega \times r d) = 0 \quad\text{(lateral, optional)}.$$
 /// With $\delta = 0$ both say that the wheel's material point at the contact does not move
 /// tangentially. The normal direction is left to the geometry (holonomic) or to a tyre force.

@@ -3,11 +3,11 @@
 //!
 //! All quantities are in world axes about the workspace's reference point. The equations of
 //! motion of the unconstrained tree are
-//! $$M(q)\,\dot u + h(q, u) = \tau,$$
+//! $$M(q)\\,\dot u + h(q, u) = \tau,$$
 //! where, in the Gibbs–Appell form of the paper's eq. (10),
 //! $M = \sum_i W_{C,i}^T m_i W_{C,i} + W_{\omega,i}^T J_i W_{\omega,i}$ and
 //! $h = \sum_i W_{C,i}^T m_i (a^0_{C_i} - g) + W_{\omega,i}^T (J_i \varepsilon^0_i + \omega_i \times J_i \omega_i) - \sum_e W_{P,e}^T P_e$.
-//! The recursive algorithms below compute the same quantities in $O(n\,d)$ (CRBA) and $O(n)$
+//! The recursive algorithms below compute the same quantities in $O(n\\,d)$ (CRBA) and $O(n)$
 //! (RNEA, ABA) operations ($d$: depth of the tree) instead of forming the sums;
 //! [`structural`](crate::structural) forms the sums and the tests check that both agree.
 
@@ -194,7 +194,7 @@ enum Out {
     Tau,
 }
 
-/// Bias forces $h(q, u) = C(q, u)\,u + g(q) - \sum_e W_{P,e}^T P_e$ (inverse dynamics at
+/// Bias forces $h(q, u) = C(q, u)\\,u + g(q) - \sum_e W_{P,e}^T P_e$ (inverse dynamics at
 /// $\dot u = 0$, including the workspace's external forces) by RNEA.
 ///
 /// Preconditions: `q`, `u` of the model's sizes, finite. Output: [`Workspace::bias`].
@@ -216,7 +216,7 @@ pub fn bias_current<'w>(model: &Model, ws: &'w mut Workspace) -> &'w DVector<f64
     &ws.h
 }
 
-/// Generalized gravity $g(q) = -\sum_i W_{C,i}^T m_i\, \mathbf g$ (inverse dynamics at zero
+/// Generalized gravity $g(q) = -\sum_i W_{C,i}^T m_i\\, \mathbf g$ (inverse dynamics at zero
 /// velocity and acceleration, external forces excluded). Output: [`Workspace::gravity_forces`].
 pub fn gravity<'w>(
     model: &Model,
@@ -542,7 +542,7 @@ pub fn kinetic_energy(model: &Model, ws: &Workspace) -> f64 {
         .sum()
 }
 
-/// Potential energy of gravity $V = -\sum_i m_i\, \mathbf g \cdot c_i$ (zero at the world
+/// Potential energy of gravity $V = -\sum_i m_i\\, \mathbf g \cdot c_i$ (zero at the world
 /// origin) on the current positions.
 pub fn potential_energy(model: &Model, ws: &Workspace) -> f64 {
     model

@@ -64,7 +64,7 @@ pub trait ForceElement: ForceElementClone + Debug + Send + Sync {
 }
 
 /// A linear spring-damper on a one-degree-of-freedom joint:
-/// $\tau = -k (q - q_0) - c\,\dot q$.
+/// $\tau = -k (q - q_0) - c\\,\dot q$.
 #[derive(Clone, Debug)]
 pub struct JointSpringDamper {
     name: String,

@@ -139,9 +139,9 @@ impl JointKind {
 
     /// Kinematic equation $\dot q = H(q) u$. For Cardan angles with $R = R_z R_y R_x$ and
     /// child-axis angular velocity $\omega$:
-    /// $$\dot\alpha = \omega_x + \tan\beta(\sin\alpha\,\omega_y + \cos\alpha\,\omega_z),\quad
-    ///   \dot\beta = \cos\alpha\,\omega_y - \sin\alpha\,\omega_z,\quad
-    ///   \dot\gamma = (\sin\alpha\,\omega_y + \cos\alpha\,\omega_z)/\cos\beta.$$
+    /// $$\dot\alpha = \omega_x + \tan\beta(\sin\alpha\\,\omega_y + \cos\alpha\\,\omega_z),\quad
+    ///   \dot\beta = \cos\alpha\\,\omega_y - \sin\alpha\\,\omega_z,\quad
+    ///   \dot\gamma = (\sin\alpha\\,\omega_y + \cos\alpha\\,\omega_z)/\cos\beta.$$
     /// Returns `Err(pitch)` when $|\cos\beta| <$ [`CARDAN_COS_MIN`].
     #[inline]
     pub fn q_dot(&self, q: &[f64], u: &[f64], qdot: &mut [f64]) -> Result<(), f64> {

@@ -5,7 +5,7 @@
 //! joint's motion subspace $S_i$ (child axes) the world-axes Jacobian columns are
 //! $J_i = {}^0X_i S_i$, the spatial velocity is $v_i = v_\lambda + J_i u_i$ and the
 //! velocity-product acceleration is
-//! $$c_i = \dot J_i u_i = v_i \times (J_i u_i) + {}^0X_i\, \mathring S_i u_i ,$$
+//! $$c_i = \dot J_i u_i = v_i \times (J_i u_i) + {}^0X_i\\, \mathring S_i u_i ,$$
 //! so that the spatial acceleration is $a_i = a_\lambda + J_i \dot u_i + c_i$
 //! (Featherstone 2008, §3.5, written in world axes).
 

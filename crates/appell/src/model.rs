@@ -225,7 +225,7 @@ impl Model {
     pub fn neutral_q(&self) -> Vec<f64> {
         vec![0.0; self.nq]
     }
-    /// Kinematic equation $\dot q = H(q)\,u$ (identity except the Cardan-angle rates of
+    /// Kinematic equation $\dot q = H(q)\\,u$ (identity except the Cardan-angle rates of
     /// spherical and free joints).
     pub fn q_dot(
         &self,

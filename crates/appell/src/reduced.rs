@@ -1,10 +1,10 @@
 //! Pseudo-velocities and the reduced (Maggi / Gibbs–Appell) equations of a constrained tree.
 //!
-//! The constraints of the model stack into $A(q,t)\,u = b(q,t)$ ($m$ rows). A partition of
+//! The constraints of the model stack into $A(q,t)\\,u = b(q,t)$ ($m$ rows). A partition of
 //! the joint velocities into $n_v = n_u - m$ independent ones $v$ (the pseudo-velocities) and
 //! $m$ dependent ones $u_d$ with an invertible block $A_d$ gives
-//! $$u = G v + g,\qquad G = \begin{bmatrix} I \\ -A_d^{-1} A_i \end{bmatrix},\qquad
-//!   g = \begin{bmatrix} 0 \\ A_d^{-1} b \end{bmatrix},$$
+//! $$u = G v + g,\qquad G = \begin{bmatrix} I \cr -A_d^{-1} A_i \end{bmatrix},\qquad
+//!   g = \begin{bmatrix} 0 \cr A_d^{-1} b \end{bmatrix},$$
 //! (rows in the partition's order), $A G = 0$, $A g = b$, and from $A \dot u = \gamma$,
 //! $\dot u = G \dot v + w$ with $w = [0;\ A_d^{-1}\gamma]$: no derivative of $G$ is formed.
 //! Projecting the tree's equations $M \dot u + h = \tau$ on $G$ gives the reduced equations

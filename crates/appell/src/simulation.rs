@@ -3,7 +3,7 @@
 //!
 //! The state is $y = (q, v)$ with the pseudo-velocities $v$ of the current partition
 //! ([`reduced`](crate::reduced)); its derivative is
-//! $$\dot q = H(q)\,(G v + g), \qquad \dot v = \tilde M^{-1} \tilde F .$$
+//! $$\dot q = H(q)\\,(G v + g), \qquad \dot v = \tilde M^{-1} \tilde F .$$
 //! After every accepted step the driver checks the conditioning of the dependent block and,
 //! when it has degraded, re-chooses the partition, maps $v$ and restarts the integrator.
 //! Samples are taken at exactly $t_k = t_0 + k/\text{rate}$ through the integrator's dense

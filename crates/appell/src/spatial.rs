@@ -16,7 +16,7 @@ pub type Vec3 = Vector3<f64>;
 /// 3×3 matrix of `f64`.
 pub type Mat3 = Matrix3<f64>;
 
-/// Skew-symmetric matrix $\[a\]_\times$ with $\[a\]_\times b = a \times b$.
+/// Skew-symmetric matrix $\[a\]\_\times$ with $\[a\]\_\times b = a \times b$.
 #[inline]
 pub fn skew(a: &Vec3) -> Mat3 {
     Mat3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
@@ -30,7 +30,7 @@ pub fn axis_angle(axis: &Vec3, angle: f64) -> Mat3 {
 }
 
 /// [`axis_angle`] from the sine and cosine of the angle:
-/// $I + s\,[k]_\times + (1 - c)\,[k]_\times^2$ with $[k]_\times^2 = k k^T - |k|^2 I$, written out.
+/// $I + s\\,[k]\_\times + (1 - c)\\,[k]\_\times^2$ with $[k]_\times^2 = k k^T - |k|^2 I$, written out.
 #[inline]
 pub(crate) fn axis_angle_sc(k: &Vec3, s: f64, c: f64) -> Mat3 {
     let t = 1.0 - c;
@@ -52,7 +52,7 @@ pub(crate) fn axis_angle_sc(k: &Vec3, s: f64, c: f64) -> Mat3 {
     )
 }
 
-/// $R\,A\,R^T$ for a symmetric $A$ (only the upper triangle of the product is computed;
+/// $R\\,A\\,R^T$ for a symmetric $A$ (only the upper triangle of the product is computed;
 /// the result is exactly symmetric).
 #[inline]
 pub(crate) fn rotate_symmetric(r: &Mat3, a: &Mat3) -> Mat3 {
@@ -93,7 +93,7 @@ pub fn zyx_angles(r: &Mat3) -> Vec3 {
     Vec3::new(alpha, beta, gamma)
 }
 
-/// A rigid transform: the pose of a child frame in a parent frame, $p_{parent} = R\,p_{child} + t$.
+/// A rigid transform: the pose of a child frame in a parent frame, $p_{parent} = R\\,p_{child} + t$.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Transform {
@@ -213,7 +213,7 @@ impl Motion {
             linear: self.angular.cross(&n.linear) + self.linear.cross(&n.angular),
         }
     }
-    /// Spatial cross product on forces, $m \times^* f$.
+    /// Spatial cross product on forces, $m \times^\* f$.
     #[inline]
     pub fn cross_force(&self, f: &Force) -> Force {
         Force {
@@ -311,15 +311,15 @@ impl std::ops::SubAssign for Force {
 }
 
 /// A rigid-body spatial inertia about a reference origin: mass $m$, first moment
-/// $h = m\,c$ and rotational inertia $I_O$ about the origin. Sums of such inertias (in the
+/// $h = m\\,c$ and rotational inertia $I_O$ about the origin. Sums of such inertias (in the
 /// same coordinates) are inertias of the union of the bodies.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct SpatialInertia {
     /// Mass $m$.
     pub mass: f64,
-    /// First moment of mass $h = m\,c$ ($c$: centre of mass).
+    /// First moment of mass $h = m\\,c$ ($c$: centre of mass).
     pub first_moment: Vec3,
-    /// Rotational inertia about the reference origin, $I_O = I_C + m \[c\]_\times^T \[c\]_\times$.
+    /// Rotational inertia about the reference origin, $I_O = I_C + m \[c\]\_\times^T \[c\]\_\times$.
     pub rotational: Mat3,
 }
 
@@ -350,7 +350,7 @@ impl SpatialInertia {
             rotational: inertia_com + parallel,
         }
     }
-    /// The spatial momentum $I\,v$ of a motion.
+    /// The spatial momentum $I\\,v$ of a motion.
     #[inline]
     pub fn mul_motion(&self, m: &Motion) -> Force {
         Force {

@@ -2,8 +2,8 @@
 //! equations assembled from them.
 //!
 //! For every body $i$ with centre of mass $C_i$:
-//! $$v_{C_i} = W_{C,i}\, u, \qquad \omega_i = W_{\omega,i}\, u,$$
-//! $$a_{C_i} = W_{C,i}\, \dot u + a^0_{C_i}, \qquad \varepsilon_i = W_{\omega,i}\, \dot u + \varepsilon^0_i,$$
+//! $$v_{C_i} = W_{C,i}\\, u, \qquad \omega_i = W_{\omega,i}\\, u,$$
+//! $$a_{C_i} = W_{C,i}\\, \dot u + a^0_{C_i}, \qquad \varepsilon_i = W_{\omega,i}\\, \dot u + \varepsilon^0_i,$$
 //! with $W_{C,i}$ in world axes and $W_{\omega,i}$, $\omega_i$, $\varepsilon_i$ in the body's
 //! own axes. Column $k$ of both is zero unless velocity $k$ belongs to a joint on the path
 //! from the world to body $i$; only those columns are written.
@@ -110,7 +110,7 @@ pub(crate) fn chain_prefix(model: &Model) -> usize {
 }
 
 /// Jacobian $W_P$ (3 × nu, world axes) of the body point that is at world position `point`:
-/// $v_P = W_P\, u$. Non-ancestor columns are set to zero. Precondition: current positions.
+/// $v_P = W_P\\, u$. Non-ancestor columns are set to zero. Precondition: current positions.
 pub fn point_jacobian(
     model: &Model,
     ws: &Workspace,
@@ -135,7 +135,7 @@ pub fn point_bias_acceleration(ws: &Workspace, body: BodyId, point: &Vec3) -> Ve
 }
 
 /// Angular-velocity Jacobian of a frame in the frame's own axes (3 × nu):
-/// $\omega_F = W_{\omega,F}\,u$. Zero for a world-fixed frame. Precondition: current positions.
+/// $\omega_F = W_{\omega,F}\\,u$. Zero for a world-fixed frame. Precondition: current positions.
 pub fn frame_angular_jacobian(
     model: &Model,
     ws: &Workspace,
@@ -154,7 +154,7 @@ pub fn frame_angular_jacobian(
 
 /// Mass matrix assembled from the structural matrices,
 /// $M = \sum_i W_{C,i}^T m_i W_{C,i} + W_{\omega,i}^T J_i W_{\omega,i}$ (the paper's
-/// definition after eq. (17)). $O(n_b\, n_u^2)$: a check on [`crba`](crate::dynamics::crba),
+/// definition after eq. (17)). $O(n_b\\, n_u^2)$: a check on [`crba`](crate::dynamics::crba),
 /// not a fast path. Precondition: [`update_structural`].
 pub fn assemble_mass_matrix(model: &Model, ws: &Workspace, out: &mut DMatrix<f64>) {
     out.fill(0.0);

@@ -1,7 +1,7 @@
 //! The drive: a speed governor that keeps the assembly at its working speed through the
 //! wheel torques $M_k$, with the reaction on the half-frames.
 //!
-//! $$M_{total} = M_{ff} + K_p\,(v^* - v_x),\qquad M_k = M_{total}/n_{driven},$$
+//! $$M_{total} = M_{ff} + K_p\\,(v^\* - v_x),\qquad M_k = M_{total}/n_{driven},$$
 //! where $v_x$ is the forward speed of the reference body's origin along its own $x$ axis
 //! and $M_{ff}$ a feed-forward torque (the static traction need times the wheel radius). Each
 //! driven wheel gets $M_k = M_{total}/n + K_{lock}(\bar\omega - \omega_k)$: the driveline

@@ -15,12 +15,12 @@
 //!    gives an eigenvalue 0 or couples into the sower's modes).
 //! 2. **Linearisation.** The first-order system of the simulation,
 //!    $f(y) = (\dot q, \dot v)$ with $y = (q, v)$ ([`appell::simulation`]), is differentiated
-//!    at $y^* = (q^*, 0)$ by central differences,
-//!    $$J_{:,i} = \frac{f(y^* + h_i e_i) - f(y^* - h_i e_i)}{2 h_i},\qquad
-//!    h_i = \epsilon\,\max(1, |y^*_i|),\ \epsilon = 10^{-6},$$
-//!    with the partition of the pseudo-velocities chosen once at $q^*$ and kept. The
-//!    truncation error is $O(h^2 f''') \approx 10^{-12}$ and the rounding error
-//!    $O(\varepsilon_{mach} |f| / h) \approx 10^{-10}$ relative: the entries are good to
+//!    at $y^\* = (q^\*, 0)$ by central differences,
+//!    $$J_{:,i} = \frac{f(y^\* + h_i e_i) - f(y^\* - h_i e_i)}{2 h_i},\qquad
+//!    h_i = \epsilon\\,\max(1, |y^\*\_i|),\ \epsilon = 10^{-6},$$
+//!    with the partition of the pseudo-velocities chosen once at $q^\*$ and kept. The
+//!    truncation error is $O(h^2 f^{\prime\prime\prime}) \approx 10^{-12}$ and the rounding error
+//!    $O(\varepsilon\_{mach} |f| / h) \approx 10^{-10}$ relative: the entries are good to
 //!    about $10^{-8}$ relative (a rigid body on springs reproduces its analytic frequencies
 //!    to $10^{-11}$). For the tractor a tenfold step changes the entries of the wheel-slip
 //!    columns by $3\cdot10^{-6}$ (the tyre inverts its skid polynomial iteratively) and the
@@ -33,7 +33,7 @@
 //!    lets the pitch mode roll the wheels instead of skidding them.
 //! 4. **Eigenvalues** of the reduced real matrix $A$ by nalgebra's real Schur form
 //!    ([`nalgebra::DMatrix::complex_eigenvalues`]); each pair
-//!    $\lambda = -\zeta\omega_n \pm i\,\omega_n\sqrt{1-\zeta^2}$ is a mode with natural
+//!    $\lambda = -\zeta\omega_n \pm i\\,\omega_n\sqrt{1-\zeta^2}$ is a mode with natural
 //!    frequency $f = |\lambda|/2\pi$ and damping ratio $\zeta = -\operatorname{Re}\lambda /
 //!    |\lambda|$. Real eigenvalues (the surge and spin motions, damped by the tyres' slip and
 //!    the governor) are overdamped motions, listed apart.
@@ -42,7 +42,7 @@
 //!    to rounding for the simple eigenvalues of a damped structure (faer's general
 //!    eigensolver would do the same job with one more dependency). The position amplitude of
 //!    every coordinate follows, the removed ones included, from
-//!    $\lambda\, \hat q = J_{q v}\, \hat v$ (so a wheel's entry is its spin *angle*
+//!    $\lambda\\, \hat q = J_{q v}\\, \hat v$ (so a wheel's entry is its spin *angle*
 //!    amplitude, rate$/\lambda$); the shape is $\operatorname{Re}(\hat q_i/\hat q_k)$ with
 //!    $k$ the largest component, which therefore reads 1. Units are mixed (m for
 //!    translations, rad for angles).
@@ -120,7 +120,7 @@ pub struct ModalAnalysis {
     pub modes: Vec<Mode>,
     /// Real eigenvalues (overdamped motions), 1/s, the zeros of neutral motions left out.
     pub real_eigenvalues: Vec<f64>,
-    /// The equilibrium coordinates $q^*$.
+    /// The equilibrium coordinates $q^\*$.
     pub equilibrium: Vec<f64>,
     /// The model's coordinate names, in the order of `equilibrium`.
     pub coordinates: Vec<String>,
@@ -148,7 +148,7 @@ fn max_abs(x: &[f64]) -> f64 {
 }
 
 /// The static equilibrium at $v = 0$ over the coordinates `free` (names), starting from `q0`;
-/// returns $q^*$ and the largest pseudo-acceleration left (see the module documentation).
+/// returns $q^\*$ and the largest pseudo-acceleration left (see the module documentation).
 pub fn equilibrium(
     model: &Model,
     q0: &[f64],

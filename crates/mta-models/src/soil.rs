@@ -5,7 +5,7 @@
 //! the opener's footprint along its travel (the disc and press wheel ride over clods shorter
 //! than that). The soil pushes it up with a spring-damper on
 //! the depth and drags it back with a draft proportional to the depth:
-//! $$P_z = \max\big(0,\ k_s d + c_s \dot d\big),\qquad P_x = -P_{x0}\,\frac{\max(d, 0)}{d_0}\tanh(v_x/v_s),$$
+//! $$P_z = \max\big(0,\ k_s d + c_s \dot d\big),\qquad P_x = -P_{x0}\\,\frac{\max(d, 0)}{d_0}\tanh(v_x/v_s),$$
 //! both zero when the opener is out of the soil ($d \le 0$). The strong damping $c_s$ of the
 //! soil is why the sower vibrates less than the tractor (the paper's Discussion). The paper
 //! applies the resultant $(P_x, P_y, P_z)$ at $(hP_x, hP_y, hP_z)$ from the sower's centre of

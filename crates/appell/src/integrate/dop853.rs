@@ -329,8 +329,8 @@ fn combine(y: &[f64], kk: &[f64], n: usize, h: f64, coefs: &[(usize, f64)], out:
 ///
 /// Twelve stages per step (FSAL), an error estimate that blends the 5th- and
 /// 3rd-order embedded solutions,
-/// $$\mathrm{err} = |h|\,\frac{\|e_5\|^2}{\sqrt{\|e_5\|^2 + 0.01\,\|e_3\|^2}},$$
-/// step-size proposal $h_\text{new} = h\,\mathrm{clamp}(\mathrm{safety}\cdot
+/// $$\mathrm{err} = |h|\\,\frac{\\|e_5\\|^2}{\sqrt{\\|e_5\\|^2 + 0.01\\,\\|e_3\\|^2}},$$
+/// step-size proposal $h_\text{new} = h\\,\mathrm{clamp}(\mathrm{safety}\cdot
 /// \mathrm{err}^{-1/8}, 1/3, 6)$, and a continuous extension of order 7 that costs
 /// three further evaluations per accepted step (switch it off with
 /// [`Dop853::with_dense_output`]; dense output then degrades to cubic Hermite).

@@ -51,8 +51,8 @@ const D7: f64 = 69997945.0 / 29380423.0;
 ///
 /// Seven stages with the FSAL property (six new evaluations per step), local
 /// extrapolation (the 5th-order result is propagated), PI step-size control
-/// $$h_\text{new} = h \,\mathrm{clamp}\!\left(\frac{1}{\mathrm{safety}}\,
-/// \mathrm{err}_n^{-\alpha}\,\mathrm{err}_{n-1}^{\beta}\right),
+/// $$h_\text{new} = h \\,\mathrm{clamp}\\!\left(\frac{1}{\mathrm{safety}}\\,
+/// \mathrm{err}\_n^{-\alpha}\\,\mathrm{err}\_{n-1}^{\beta}\right),
 /// \quad \alpha = 0.2 - 0.75\beta,\ \beta = 0.04,$$
 /// with $h_\text{new}/h \in [0.1, 5]$, and the 4th-order continuous extension
 /// $$u(t_0 + \theta h) = r_1 + \theta\big(r_2 + (1-\theta)(r_3 + \theta(r_4 + (1-\theta) r_5))\big)$$

@@ -30,7 +30,7 @@ pub enum EventAction {
 pub struct EventHit {
     /// Index of the event in the order of [`Simulation::event`] calls.
     pub index: usize,
-    /// Located time $t^*$ with $g(t^*, y(t^*)) \approx 0$ (on the far side of the
+    /// Located time $t^\*$ with $g(t^\*, y(t^\*)) \approx 0$ (on the far side of the
     /// crossing, within the location tolerance).
     pub t: f64,
     /// `true` for a rising crossing, `false` for a falling one.

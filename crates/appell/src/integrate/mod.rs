@@ -24,9 +24,9 @@
 //! All adaptive methods measure the local error estimate $\mathrm{err}$ in the
 //! weighted root-mean-square norm of Hairer–Nørsett–Wanner,
 //! $$\mathrm{err} = \sqrt{\frac1n \sum_{i=1}^n \left(\frac{\hat e_i}{\mathrm{sc}_i}\right)^2},
-//! \qquad \mathrm{sc}_i = \mathrm{atol}_i + \mathrm{rtol}_i \max(|y_{0,i}|, |y_{1,i}|),$$
+//! \qquad \mathrm{sc}\_i = \mathrm{atol}\_i + \mathrm{rtol}\_i \max(|y\_{0,i}|, |y\_{1,i}|),$$
 //! accept a step when $\mathrm{err} \le 1$ and propose
-//! $h_\text{new} = h \cdot \mathrm{fac}\,\mathrm{err}^{-1/(q+1)}$ (with a PI correction
+//! $h\_\text{new} = h \cdot \mathrm{fac}\\,\mathrm{err}^{-1/(q+1)}$ (with a PI correction
 //! for DOPRI5 and a predictive Gustafsson controller for Radau IIA).
 //!
 //! References: E. Hairer, S. P. Nørsett, G. Wanner, *Solving Ordinary Differential

@@ -130,21 +130,21 @@ impl RadauCoef {
 ///
 /// The three-stage collocation method with nodes $c = (\tfrac{4-\sqrt6}{10},
 /// \tfrac{4+\sqrt6}{10}, 1)$ solves for the stage increments $Z$
-/// $$(A^{-1}\otimes I)\,Z = h\,F(Z),\qquad F(Z)_i = f(t + c_i h,\ y + Z_i),$$
+/// $$(A^{-1}\otimes I)\\,Z = h\\,F(Z),\qquad F(Z)_i = f(t + c_i h,\ y + Z_i),$$
 /// by a simplified Newton iteration. The transformation $T^{-1}A^{-1}T =
-/// \mathrm{diag}(\gamma, \begin{smallmatrix}\alpha & -\beta\\ \beta & \alpha\end{smallmatrix})$
-/// splits each iteration into one real system with $\gamma/h\,I - J$ and one complex
-/// system with $(\alpha + i\beta)/h\,I - J$ (HNW II, section IV.8). The Jacobian $J$
+/// \mathrm{diag}(\gamma, \begin{smallmatrix}\alpha & -\beta\cr \beta & \alpha\end{smallmatrix})$
+/// splits each iteration into one real system with $\gamma/h\\,I - J$ and one complex
+/// system with $(\alpha + i\beta)/h\\,I - J$ (HNW II, section IV.8). The Jacobian $J$
 /// is approximated by forward differences and reused while the iteration contracts
 /// fast; the factorizations are reused while $h$ does not change.
 ///
 /// The local error is estimated by
-/// $\mathrm{err} = (\gamma/h\,I - J)^{-1}\big(f(t, y) + \sum_i \tfrac{\gamma e_i}{h} Z_i\big)$
+/// $\mathrm{err} = (\gamma/h\\,I - J)^{-1}\big(f(t, y) + \sum_i \tfrac{\gamma e_i}{h} Z_i\big)$
 /// and the step size follows the predictive controller of Gustafsson. Dense output
 /// is the collocation polynomial (order 3 uniformly, 5 at the step end).
 ///
 /// Tolerances are transformed internally as in Hairer's code:
-/// $\mathrm{rtol}' = 0.1\,\mathrm{rtol}^{2/3}$, $\mathrm{atol}' = \mathrm{rtol}'\,
+/// $\mathrm{rtol}^\prime = 0.1\\,\mathrm{rtol}^{2/3}$, $\mathrm{atol}^\prime = \mathrm{rtol}^\prime\\,
 /// \mathrm{atol}/\mathrm{rtol}$.
 #[derive(Debug, Clone)]
 pub struct Radau5 {

@@ -12,7 +12,7 @@
 //! $[n_\text{min}, n_\text{max}]$ with deterministic amplitudes and
 //! uniformly random phases,
 //!
-//! $$h(s) = \sum_k \sqrt{2\,G_d(n_k)\,\Delta n}\;
+//! $$h(s) = \sum_k \sqrt{2\\,G_d(n_k)\\,\Delta n}\\;
 //!   \cos\left(2\pi n_k s + \varphi_k\right),\qquad \Delta n = 1/L,$$
 //!
 //! evaluated at once on a uniform grid by an inverse real FFT and then
@@ -27,7 +27,7 @@
 //! # Left–right coherence
 //!
 //! With correlation $\rho \in [0, 1]$ the right track is
-//! $h_r = \rho\,h_l + \sqrt{1-\rho^2}\,h_2$, bin by bin, where $h_2$ is a
+//! $h_r = \rho\\,h_l + \sqrt{1-\rho^2}\\,h_2$, bin by bin, where $h_2$ is a
 //! second independent track with the same spectrum. Its expected PSD is
 //! $G_d$ again and the magnitude-squared coherence between the tracks is
 //! $\rho^2$ at every frequency (in expectation). $\rho = 0$ gives
@@ -85,7 +85,7 @@ impl Iso8608Class {
         16e-6 * 4f64.powi(i)
     }
 
-    /// $G_d(n) = G_d(n_0)\,(n/n_0)^{-2}$, m³.
+    /// $G_d(n) = G_d(n_0)\\,(n/n_0)^{-2}$, m³.
     pub fn gd(self, n: f64) -> f64 {
         self.gd_n0() * (n / N0).powf(-WAVINESS)
     }
@@ -151,7 +151,7 @@ pub struct Iso8608Spec {
     /// Left–right correlation $\rho \in [0, 1]$ (0: independent tracks).
     pub correlation: f64,
     /// Grid spacing of the interpolated track, metres; `None` picks
-    /// $\Delta s \le 1/(16\,n_\text{max})$ (16 samples per shortest
+    /// $\Delta s \le 1/(16\\,n_\text{max})$ (16 samples per shortest
     /// wavelength).
     pub spacing: Option<f64>,
 }

@@ -130,7 +130,7 @@ impl TwoTrackSamples {
         Ok(out)
     }
 
-    /// Samples two profiles at $s_j = s_0 + j\,\Delta s$ for all
+    /// Samples two profiles at $s_j = s_0 + j\\,\Delta s$ for all
     /// $s_j \le s_0 + L$ (`start`, `length`, `step` in metres).
     ///
     /// # Errors
@@ -191,7 +191,7 @@ impl TwoTrackSamples {
     }
 
     /// Samples any height field along the two track lines
-    /// $y = y_c \pm b/2$ (left: $+$), at $x_j = x_0 + j\,\Delta x$ for all
+    /// $y = y_c \pm b/2$ (left: $+$), at $x_j = x_0 + j\\,\Delta x$ for all
     /// $x_j \le x_0 + L$; the `distance` column holds $x_j$. Works for a
     /// `Box<dyn HeightField>` built from a [`TerrainConfig`](super::TerrainConfig).
     ///

@@ -108,7 +108,7 @@ impl LongitudinalProfile for SampledProfile {
     }
 }
 
-/// A periodic profile sampled on a uniform grid $s_j = j\,\Delta s$,
+/// A periodic profile sampled on a uniform grid $s_j = j\\,\Delta s$,
 /// $j = 0 \dots N-1$, period $N \Delta s$, with C¹ cubic (Catmull–Rom)
 /// interpolation, so heights and slopes are continuous everywhere,
 /// including across the period boundary.

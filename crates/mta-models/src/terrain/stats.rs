@@ -55,7 +55,7 @@ impl ProfileStats {
     }
 }
 
-/// `n` samples of `profile` at $s_j = s_0 + j\,L/n$, $j = 0 \dots n-1$
+/// `n` samples of `profile` at $s_j = s_0 + j\\,L/n$, $j = 0 \dots n-1$
 /// (the end point $s_0 + L$ is excluded, so a whole period is sampled
 /// without repeating its first point).
 pub fn sample_profile<P: LongitudinalProfile + ?Sized>(
@@ -68,7 +68,7 @@ pub fn sample_profile<P: LongitudinalProfile + ?Sized>(
     (0..n).map(|j| profile.h(start + j as f64 * ds)).collect()
 }
 
-/// The time series $h(s_0 + v\,t_j)$, $t_j = j\,\Delta t$, seen by a wheel
+/// The time series $h(s_0 + v\\,t_j)$, $t_j = j\\,\Delta t$, seen by a wheel
 /// that passes $s_0$ at $t = 0$ and keeps the speed `v`.
 pub fn time_series<P: LongitudinalProfile + ?Sized>(
     profile: &P,

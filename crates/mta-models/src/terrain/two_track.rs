@@ -12,17 +12,17 @@ use super::{HeightField, LongitudinalProfile, TerrainError};
 /// Between the track lines the height is a **C¹ blend** of the two
 /// profiles, and beyond them each outer profile continues unchanged:
 ///
-/// $$u = \operatorname{clamp}\!\left(\frac{y - (y_c - b/2)}{b}, 0, 1\right),\qquad
+/// $$u = \operatorname{clamp}\\!\left(\frac{y - (y_c - b/2)}{b}, 0, 1\right),\qquad
 ///   w(u) = 3u^2 - 2u^3,\qquad
-///   h(x, y) = \bigl(1 - w\bigr)\,h_r(s) + w\,h_l(s).$$
+///   h(x, y) = \bigl(1 - w\bigr)\\,h_r(s) + w\\,h_l(s).$$
 ///
 /// Why a cubic blend rather than straight linear interpolation in $y$: both
 /// reproduce each profile exactly on its own track line and keep the
 /// height continuous, but the linear rule has a kink there, so
 /// $\partial h/\partial y$ (and with it the contact normal) would jump
-/// exactly where the wheels run. With $w'(0) = w'(1) = 0$ the lateral slope
+/// exactly where the wheels run. With $w^\prime(0) = w^\prime(1) = 0$ the lateral slope
 /// is continuous everywhere and is zero on the track lines and outside
-/// them; between them it is $\partial h/\partial y = (h_l - h_r)\,w'(u)/b$.
+/// them; between them it is $\partial h/\partial y = (h_l - h_r)\\,w^\prime(u)/b$.
 /// Outside the tracks (e.g. the wider sower wheels) a wheel therefore sees
 /// the nearer track's profile, the only information available there.
 ///

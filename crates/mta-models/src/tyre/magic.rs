@@ -1,6 +1,6 @@
 //! Pacejka's Magic Formula for the longitudinal and lateral tyre forces.
 //!
-//! $$F = D \sin\!\big(C \arctan(B x - E (B x - \arctan B x))\big),\qquad D = \mu F_z,$$
+//! $$F = D \sin\\!\big(C \arctan(B x - E (B x - \arctan B x))\big),\qquad D = \mu F_z,$$
 //! with $x$ the slip ratio $\kappa$ (longitudinal) or the slip angle $\alpha$ in radians
 //! (lateral). H. B. Pacejka, *Tire and Vehicle Dynamics*, 3rd ed., 2012, ch. 4. The
 //! defaults are the textbook's generic dry-road shape factors with the peak friction

@@ -4,7 +4,7 @@
 //! half-frame or the sower frame). Each evaluation the tyre finds, under the wheel centre
 //! $C$, the ground height $h$ and normal $n$ of the terrain, averaged over the contact patch
 //! (a moving-average stand-in for the tyre's enveloping of short obstacles; Schmeitz's
-//! tandem-cam model is the refined form); with $d = (C_z - h)\,n_z$ the distance of the
+//! tandem-cam model is the refined form); with $d = (C_z - h)\\,n_z$ the distance of the
 //! centre from the ground's tangent plane:
 //!
 //! * radial deflection $\Delta r = r_k - d$ and dynamic radius $r_d = r_k - \max(\Delta r, 0)$ (5);
@@ -19,7 +19,7 @@
 //!   on the slip angle $\alpha = \arctan(v_y/|v_x|)$;
 //! * friction circle: $(P_k, F_y)$ scaled down to $\mu F_z$ when it exceeds it.
 //!
-//! The ground force $F_z n + P_k e_x + F_y e_y$ acts at the contact point $C - d\,n$ and the
+//! The ground force $F_z n + P_k e_x + F_y e_y$ acts at the contact point $C - d\\,n$ and the
 //! rolling resistance as the moment $-P_f r_d$ about the spin axis (the forward shift of the
 //! contact pressure), so the spin equation is $J_k \dot\omega = M_k - r_d (P_k + P_f)$,
 //! eq. (5), with the drive torque $M_k$ applied on the spin joint by the

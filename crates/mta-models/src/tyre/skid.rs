@@ -9,8 +9,8 @@
 //! newtons per wheel, keep $a_4 = 0.5\cdot10^{-17}$ and $a_3 = 0.25\cdot10^{-12}$ with a
 //! positive sign, take $a_2 = 0$ and $a_1 = 1.0\cdot 10^{-5}$ (the printed "0.5^-4" would give
 //! 20 % skid at the tractor's working thrust of about 4 kN per wheel, against the "few %"
-//! implied by the paper's wheel speeds). Then $\delta(4\,\mathrm{kN}) = 5.7\,\%$ and
-//! $\delta = 15\,\%$ at $P = 6.6$ kN. All four are parameters; [`SkidPolynomial::check`]
+//! implied by the paper's wheel speeds). Then $\delta(4\\,\mathrm{kN}) = 5.7\\,\\%$ and
+//! $\delta = 15\\,\\%$ at $P = 6.6$ kN. All four are parameters; [`SkidPolynomial::check`]
 //! verifies monotonicity on the working range and [`SkidPolynomial::force`] inverts it.
 
 /// Skid as a polynomial of the traction force, $\delta(P) = \sum_{k=1}^4 a_k P^k$ (P in N).
