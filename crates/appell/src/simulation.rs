@@ -16,8 +16,8 @@ use std::rc::Rc;
 
 use crate::error::DynamicsError;
 use crate::integrate::{
-    Dop853, Dopri5, HookAction, IntegrateError, OdeSystem, Radau5, Recorder, Rk4, RunSummary,
-    Settings, Simulation, Stepper,
+    Dop853, Dopri5, Fallback, HookAction, IntegrateError, OdeSystem, Radau5, Recorder, Rk4,
+    RunSummary, Settings, Simulation, Stepper,
 };
 use crate::model::Model;
 use crate::reduced::{partition_needs_switch, reduced_dynamics, switch_partition};
@@ -39,16 +39,21 @@ pub enum Method {
     Rk4,
     /// Radau IIA order 5, for stiff problems.
     Radau5,
+    /// DOPRI5 with stiffness detection, continuing with Radau IIA from the last accepted
+    /// point once the problem is found stiff ([`Fallback`]); the switch is reported in
+    /// [`RunSummary::switch`]. With [`Settings::stiff_detection`] off it is DOPRI5.
+    Auto,
 }
 
 impl Method {
-    /// Parses `dopri5`, `dop853`, `rk4`, `radau5` (case-insensitive).
+    /// Parses `dopri5`, `dop853`, `rk4`, `radau5`, `auto` (case-insensitive).
     pub fn from_name(name: &str) -> Option<Self> {
         match name.to_ascii_lowercase().as_str() {
             "dopri5" => Some(Self::Dopri5),
             "dop853" => Some(Self::Dop853),
             "rk4" => Some(Self::Rk4),
             "radau5" | "radau" => Some(Self::Radau5),
+            "auto" => Some(Self::Auto),
             _ => None,
         }
     }
@@ -59,6 +64,7 @@ impl Method {
             Self::Dop853 => "dop853",
             Self::Rk4 => "rk4",
             Self::Radau5 => "radau5",
+            Self::Auto => "auto",
         }
     }
 }
@@ -185,7 +191,8 @@ impl<O: Observer + ?Sized> Recorder for ObserverRecorder<'_, '_, O> {
 
 /// Simulates `model` from `state` to `t_end`, calling `observer` at every sample.
 ///
-/// Errors are the integrator's (non-finite state, step-size underflow, too many steps) or
+/// Errors are the integrator's (non-finite state, step-size underflow, too many steps, a
+/// stiff problem for an explicit method) or
 /// the model's (e.g. a Cardan singularity), each with the time and the last good state; what
 /// the observer received before stays with it.
 pub fn simulate<O: Observer + ?Sized>(
@@ -252,23 +259,19 @@ pub fn simulate<O: Observer + ?Sized>(
     let settings = options.settings.clone();
     // One monomorphised run per method.
     macro_rules! run {
-        ($stepper:ident) => {
-            run_with(
-                $stepper::new(dim, settings),
-                &mut sim,
-                &mut sys,
-                state.t,
-                &y0,
-                t_end,
-                &mut rec,
-            )
+        ($stepper:expr) => {
+            run_with($stepper, &mut sim, &mut sys, state.t, &y0, t_end, &mut rec)
         };
     }
     let result = match options.method {
-        Method::Dopri5 => run!(Dopri5),
-        Method::Dop853 => run!(Dop853),
-        Method::Rk4 => run!(Rk4),
-        Method::Radau5 => run!(Radau5),
+        Method::Dopri5 => run!(Dopri5::new(dim, settings)),
+        Method::Dop853 => run!(Dop853::new(dim, settings)),
+        Method::Rk4 => run!(Rk4::new(dim, settings)),
+        Method::Radau5 => run!(Radau5::new(dim, settings)),
+        Method::Auto => run!(
+            Dopri5::new(dim, settings.clone())
+                .and_then(|d| Fallback::new(d, Radau5::new(dim, settings)?))
+        ),
     };
     if let Some(e) = rec.error.take() {
         return Err(e);

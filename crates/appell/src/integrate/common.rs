@@ -75,6 +75,12 @@ pub(crate) fn check_settings(s: &Settings) -> Result<(), IntegrateError<Infallib
             value: h,
         });
     }
+    if s.stiff_detection == Some(0) {
+        return Err(IntegrateError::InvalidSetting {
+            name: "stiff_detection",
+            value: 0.0,
+        });
+    }
     if !(s.safety > 0.0 && s.safety <= 1.0) {
         return Err(IntegrateError::InvalidSetting {
             name: "safety",

@@ -4,6 +4,7 @@
 use super::common::{
     EvalFail, Tols, check_bound, check_settings, check_state, clamp_step, eval, h_min, hinit,
 };
+use super::stiffness::Detector;
 use super::{IntegrateError, NonFiniteKind, OdeSystem, Settings, Stats, Stepper};
 use std::convert::Infallible;
 
@@ -181,6 +182,10 @@ const D: [[f64; 12]; 4] = [
         -0.14972683625798562581422125276e+03,
     ],
 ];
+/// Stability boundary of DOP853 on the negative real axis used by the stiffness test
+/// (Hairer's code DOP853).
+const STABILITY_BOUNDARY: f64 = 6.1;
+
 /// Stage indices (0-based) the columns of [`D`] refer to.
 const D_STAGES: [usize; 12] = [0, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
 
@@ -334,6 +339,13 @@ fn combine(y: &[f64], kk: &[f64], n: usize, h: f64, coefs: &[(usize, f64)], out:
 /// \mathrm{err}^{-1/8}, 1/3, 6)$, and a continuous extension of order 7 that costs
 /// three further evaluations per accepted step (switch it off with
 /// [`Dop853::with_dense_output`]; dense output then degrades to cubic Hermite).
+///
+/// Stiffness detection ([`Settings::stiff_detection`]): stage 12 and the FSAL evaluation
+/// share the time $t + h$, so $h\lambda \approx |h|\\,\\|f(t+h, y_1) - k_{12}\\| /
+/// \\|y_1 - \hat y_{12}\\|$ with $\hat y_{12}$ the argument of stage 12 (Hairer–Wanner II,
+/// IV.2); a step counts as stiff when this exceeds 6.1. When the problem is declared
+/// stiff the step is not taken and [`IntegrateError::Stiff`] reports the last accepted
+/// point.
 #[derive(Debug, Clone)]
 pub struct Dop853 {
     n: usize,
@@ -354,6 +366,7 @@ pub struct Dop853 {
     kk: Vec<f64>,
     cont: Vec<f64>,
     h_dense: f64,
+    stiffness: Detector,
 }
 
 impl Dop853 {
@@ -364,6 +377,7 @@ impl Dop853 {
         Ok(Dop853 {
             n: dim,
             tols,
+            stiffness: Detector::new(settings.stiff_detection, STABILITY_BOUNDARY),
             settings,
             dense_output: true,
             initialized: false,
@@ -465,6 +479,7 @@ impl Stepper for Dop853 {
         self.stats = Stats::default();
         self.attempts = 0;
         self.h_abs = 0.0;
+        self.stiffness.clear();
         self.start(sys, t0, y0)
     }
 
@@ -619,6 +634,19 @@ impl Stepper for Dop853 {
                         }
                         e => return Err(e.into_error(self.t, &self.y)),
                     }
+                }
+                // ytmp still holds the argument of stage 12 (node 1), kk[11] its value.
+                let (k12, k13) = self.kk[11 * n..13 * n].split_at(n);
+                if let Some(v) = self.stiffness.accepted(
+                    h,
+                    &self.tols,
+                    &self.y,
+                    &self.y_new,
+                    k13,
+                    &self.ytmp,
+                    k12,
+                ) {
+                    return Err(v.into_error(self.name(), self.t, h, &self.y));
                 }
             }
             if self.dense_output {

@@ -4,6 +4,7 @@
 use super::common::{
     EvalFail, Tols, check_bound, check_settings, check_state, clamp_step, eval, h_min, hinit,
 };
+use super::stiffness::Detector;
 use super::{IntegrateError, OdeSystem, Settings, Stats, Stepper};
 use std::convert::Infallible;
 
@@ -46,6 +47,9 @@ const D4: f64 = -10690763975.0 / 1880347072.0;
 const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
+/// Stability boundary of DOPRI5 on the negative real axis used by the stiffness test
+/// (Hairer's code DOPRI5).
+const STABILITY_BOUNDARY: f64 = 3.25;
 
 /// Adaptive Dormand–Prince 5(4) ("DOPRI5") with dense output.
 ///
@@ -57,6 +61,12 @@ const D7: f64 = 69997945.0 / 29380423.0;
 /// with $h_\text{new}/h \in [0.1, 5]$, and the 4th-order continuous extension
 /// $$u(t_0 + \theta h) = r_1 + \theta\big(r_2 + (1-\theta)(r_3 + \theta(r_4 + (1-\theta) r_5))\big)$$
 /// (HNW I, section II.6).
+///
+/// Stiffness detection ([`Settings::stiff_detection`]): stages 6 and 7 are both evaluated
+/// at $t + h$, so $h\lambda \approx |h|\\,\\|k_7 - k_6\\| / \\|y_1 - \hat y_6\\|$ with
+/// $\hat y_6$ the argument of stage 6 (Hairer–Wanner II, IV.2); a step counts as stiff
+/// when this exceeds 3.25. When the problem is declared stiff the step is not taken and
+/// [`IntegrateError::Stiff`] reports the last accepted point.
 #[derive(Debug, Clone)]
 pub struct Dopri5 {
     n: usize,
@@ -77,6 +87,7 @@ pub struct Dopri5 {
     k: [Vec<f64>; 7],
     cont: Vec<f64>,
     h_dense: f64,
+    stiffness: Detector,
 }
 
 impl Dopri5 {
@@ -88,7 +99,6 @@ impl Dopri5 {
         Ok(Dopri5 {
             n: dim,
             tols,
-            settings,
             beta: 0.04,
             initialized: false,
             t: 0.0,
@@ -104,6 +114,8 @@ impl Dopri5 {
             k: [z(), z(), z(), z(), z(), z(), z()],
             cont: vec![0.0; 5 * dim],
             h_dense: 0.0,
+            stiffness: Detector::new(settings.stiff_detection, STABILITY_BOUNDARY),
+            settings,
         })
     }
 
@@ -154,6 +166,7 @@ impl Stepper for Dopri5 {
         self.attempts = 0;
         self.h_abs = 0.0;
         self.facold = 1e-4;
+        self.stiffness.clear();
         self.start(sys, t0, y0)
     }
 
@@ -269,6 +282,18 @@ impl Stepper for Dopri5 {
             }
             let fac11 = err.powf(expo1);
             if err <= 1.0 {
+                // ytmp still holds the argument of stage 6 (see `stages`).
+                if let Some(v) = self.stiffness.accepted(
+                    h,
+                    &self.tols,
+                    &self.y,
+                    &self.y_new,
+                    &self.k[6],
+                    &self.ytmp,
+                    &self.k[5],
+                ) {
+                    return Err(v.into_error(self.name(), self.t, h, &self.y));
+                }
                 // PI controller (Gustafsson), as in HNW's DOPRI5.
                 let mut fac = fac11 / self.facold.powf(self.beta);
                 fac = (fac / safe).clamp(facc2, facc1);

@@ -2,7 +2,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::common::lift;
-use super::{IntegrateError, OdeSystem, Stats, Stepper};
+use super::{IntegrateError, MethodSwitch, OdeSystem, Stats, Stepper};
 use std::ops::ControlFlow;
 
 /// Which sign changes of an event function count.
@@ -106,6 +106,8 @@ pub struct RunSummary {
     pub samples: usize,
     /// Number of events passed to the recorder.
     pub events: usize,
+    /// The change of method, if the stepper switched ([`Fallback`](super::Fallback)).
+    pub switch: Option<MethodSwitch>,
 }
 
 /// Receives the output of a run.
@@ -367,6 +369,7 @@ impl<'a> Simulation<'a> {
             stats: Stats::default(),
             samples: 0,
             events: 0,
+            switch: None,
         };
         let mut k: u64 = 0;
         let rate = self.rate;
@@ -377,13 +380,7 @@ impl<'a> Simulation<'a> {
         // Initial sample and event values.
         summary.samples += 1;
         if rec.sample(t0, y0).is_break() {
-            return Ok(finish(
-                summary,
-                t0,
-                y0,
-                StopReason::Recorder,
-                stepper.stats(),
-            ));
+            return Ok(finish(summary, t0, y0, StopReason::Recorder, stepper));
         }
         k += 1;
         for e in &mut self.events {
@@ -457,13 +454,7 @@ impl<'a> Simulation<'a> {
                     stepper.dense(hit.t, &mut buf);
                     summary.events += 1;
                     if rec.event(&hit, &buf).is_break() {
-                        return Ok(finish(
-                            summary,
-                            hit.t,
-                            &buf,
-                            StopReason::Recorder,
-                            stepper.stats(),
-                        ));
+                        return Ok(finish(summary, hit.t, &buf, StopReason::Recorder, stepper));
                     }
                     if action == EventAction::Stop {
                         return Ok(finish(
@@ -471,7 +462,7 @@ impl<'a> Simulation<'a> {
                             hit.t,
                             &buf,
                             StopReason::Event { index: hit.index },
-                            stepper.stats(),
+                            stepper,
                         ));
                     }
                 } else if sample_due {
@@ -484,13 +475,7 @@ impl<'a> Simulation<'a> {
                     k += 1;
                     step_sample = false;
                     if rec.sample(ts, &buf).is_break() {
-                        return Ok(finish(
-                            summary,
-                            ts,
-                            &buf,
-                            StopReason::Recorder,
-                            stepper.stats(),
-                        ));
+                        return Ok(finish(summary, ts, &buf, StopReason::Recorder, stepper));
                     }
                 } else {
                     break;
@@ -515,7 +500,7 @@ impl<'a> Simulation<'a> {
                     tb,
                     stepper.y(),
                     StopReason::Condition,
-                    stepper.stats(),
+                    stepper,
                 ));
             }
             if let Some(f) = &mut self.after_step {
@@ -523,7 +508,7 @@ impl<'a> Simulation<'a> {
                 match f(tb, &mut buf) {
                     HookAction::Continue => {}
                     HookAction::Stop => {
-                        return Ok(finish(summary, tb, &buf, StopReason::Hook, stepper.stats()));
+                        return Ok(finish(summary, tb, &buf, StopReason::Hook, stepper));
                     }
                     HookAction::Modified => {
                         stepper.reset(sys, tb, &buf)?;
@@ -534,16 +519,28 @@ impl<'a> Simulation<'a> {
                 }
             }
         }
-        let (t, stats) = (stepper.t(), stepper.stats());
-        Ok(finish(summary, t, stepper.y(), StopReason::Finished, stats))
+        Ok(finish(
+            summary,
+            stepper.t(),
+            stepper.y(),
+            StopReason::Finished,
+            stepper,
+        ))
     }
 }
 
-fn finish(mut s: RunSummary, t: f64, y: &[f64], reason: StopReason, stats: Stats) -> RunSummary {
+fn finish<St: Stepper>(
+    mut s: RunSummary,
+    t: f64,
+    y: &[f64],
+    reason: StopReason,
+    stepper: &St,
+) -> RunSummary {
     s.t = t;
     s.y = y.to_vec();
     s.reason = reason;
-    s.stats = stats;
+    s.stats = stepper.stats();
+    s.switch = stepper.switch();
     s
 }
 

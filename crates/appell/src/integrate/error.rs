@@ -63,6 +63,32 @@ pub enum IntegrateError<E: std::error::Error + 'static> {
         /// Last good state.
         y: Vec<f64>,
     },
+    /// An explicit method found the problem stiff: its step size has been limited by
+    /// stability, not accuracy, for
+    /// [`Settings::stiff_detection`](super::Settings::stiff_detection) steps
+    /// (Hairer–Wanner II, section IV.2). An implicit method ([`Radau5`](super::Radau5))
+    /// or [`Fallback`](super::Fallback) solves such problems in far fewer steps.
+    #[error(
+        "the problem is stiff for {method} at t = {t} (h*lambda = {h_lambda:.3} beyond its \
+         stability boundary {boundary} on {steps} steps, h = {h:.3e}): use the implicit \
+         Radau IIA method (radau5)"
+    )]
+    Stiff {
+        /// Name of the explicit method (`"DOPRI5"`, `"DOP853"`).
+        method: &'static str,
+        /// Time of the last good state.
+        t: f64,
+        /// Size of the step that completed the count.
+        h: f64,
+        /// Its estimate $h\lambda$ of the dominant eigenvalue times the step.
+        h_lambda: f64,
+        /// The method's stability boundary on the negative real axis.
+        boundary: f64,
+        /// Stiff steps counted.
+        steps: usize,
+        /// Last good state.
+        y: Vec<f64>,
+    },
     /// The system's right-hand side returned an error.
     #[error("right-hand side failed evaluating at t = {t_eval}; last good t = {t}")]
     System {
@@ -108,6 +134,7 @@ impl<E: std::error::Error + 'static> IntegrateError<E> {
             IntegrateError::NonFinite { t, .. }
             | IntegrateError::StepSizeUnderflow { t, .. }
             | IntegrateError::TooManySteps { t, .. }
+            | IntegrateError::Stiff { t, .. }
             | IntegrateError::System { t, .. } => Some(*t),
             _ => None,
         }
@@ -119,6 +146,7 @@ impl<E: std::error::Error + 'static> IntegrateError<E> {
             IntegrateError::NonFinite { y, .. }
             | IntegrateError::StepSizeUnderflow { y, .. }
             | IntegrateError::TooManySteps { y, .. }
+            | IntegrateError::Stiff { y, .. }
             | IntegrateError::System { y, .. } => Some(y),
             _ => None,
         }
@@ -150,6 +178,23 @@ impl<E: std::error::Error + 'static> IntegrateError<E> {
             IntegrateError::TooManySteps { max_steps, t, y } => {
                 IntegrateError::TooManySteps { max_steps, t, y }
             }
+            IntegrateError::Stiff {
+                method,
+                t,
+                h,
+                h_lambda,
+                boundary,
+                steps,
+                y,
+            } => IntegrateError::Stiff {
+                method,
+                t,
+                h,
+                h_lambda,
+                boundary,
+                steps,
+                y,
+            },
             IntegrateError::System {
                 source,
                 t_eval,

@@ -74,6 +74,8 @@ mod error;
 mod lu;
 mod radau5;
 mod rk4;
+mod stiffness;
+mod switch;
 
 pub use dop853::Dop853;
 pub use dopri5::Dopri5;
@@ -84,6 +86,7 @@ pub use driver::{
 pub use error::{IntegrateError, NonFiniteKind};
 pub use radau5::Radau5;
 pub use rk4::Rk4;
+pub use switch::{Fallback, MethodSwitch};
 
 /// A first-order system $\dot y = f(t, y)$ of fixed dimension.
 ///
@@ -151,6 +154,12 @@ pub struct Settings {
     pub max_steps: usize,
     /// Safety factor of the step-size controller (default 0.9).
     pub safety: f64,
+    /// Stiffness detection of [`Dopri5`] and [`Dop853`]: `Some(n)` stops the run with
+    /// [`IntegrateError::Stiff`] after `n` accepted steps whose estimate $h\lambda$ lies
+    /// beyond the method's stability boundary (a run of 6 non-stiff steps clears the
+    /// count; Hairer–Wanner II, IV.2); `None` turns it off. Default `Some(15)`, as in
+    /// Hairer's codes. Ignored by [`Rk4`] and [`Radau5`].
+    pub stiff_detection: Option<usize>,
 }
 
 impl Default for Settings {
@@ -162,6 +171,7 @@ impl Default for Settings {
             max_step: f64::INFINITY,
             max_steps: 100_000,
             safety: 0.9,
+            stiff_detection: Some(stiffness::DEFAULT_STIFF_STEPS),
         }
     }
 }
@@ -197,6 +207,11 @@ impl Settings {
         self.safety = s;
         self
     }
+    /// Sets the stiffness detection (`None`: off; `Some(n)`: stiff after `n` steps).
+    pub fn stiff_detection(mut self, steps: Option<usize>) -> Self {
+        self.stiff_detection = steps;
+        self
+    }
 }
 
 /// Work counters of a stepper since its last [`Stepper::init`].
@@ -212,6 +227,20 @@ pub struct Stats {
     pub jacobians: usize,
     /// LU decompositions (implicit methods only).
     pub decompositions: usize,
+}
+
+impl std::ops::Add for Stats {
+    type Output = Stats;
+    /// The work of two integrations together (componentwise sum).
+    fn add(self, o: Stats) -> Stats {
+        Stats {
+            rhs_evals: self.rhs_evals + o.rhs_evals,
+            accepted: self.accepted + o.accepted,
+            rejected: self.rejected + o.rejected,
+            jacobians: self.jacobians + o.jacobians,
+            decompositions: self.decompositions + o.decompositions,
+        }
+    }
 }
 
 /// A one-step integrator with a continuous extension on its last step.
@@ -273,6 +302,12 @@ pub trait Stepper {
 
     /// Work counters since the last [`init`](Stepper::init).
     fn stats(&self) -> Stats;
+
+    /// The change of method since the last [`init`](Stepper::init), for steppers that
+    /// switch ([`Fallback`]); `None` for the others.
+    fn switch(&self) -> Option<MethodSwitch> {
+        None
+    }
 }
 
 #[cfg(test)]
