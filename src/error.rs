@@ -1,6 +1,6 @@
 //! Errors of the command-line tool: each is one readable line naming the file and the culprit.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
@@ -9,7 +9,7 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum CliError {
     /// A file could not be read or written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {source}", shown(path))]
     Io {
         /// The file.
         path: PathBuf,
@@ -17,7 +17,7 @@ pub enum CliError {
         source: std::io::Error,
     },
     /// A URDF file could not be imported.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {source}", shown(path))]
     Urdf {
         /// The file.
         path: PathBuf,
@@ -25,7 +25,7 @@ pub enum CliError {
         source: appell::urdf::UrdfError,
     },
     /// A JSON file is malformed.
-    #[error("{}: malformed JSON: {}", path.display(), escape_control(&source.to_string()))]
+    #[error("{}: malformed JSON: {}", shown(path), escape_control(&source.to_string()))]
     Json {
         /// The file.
         path: PathBuf,
@@ -33,7 +33,7 @@ pub enum CliError {
         source: serde_json::Error,
     },
     /// A state file names an unknown joint or holds a bad value.
-    #[error("{}: {reason}", path.display())]
+    #[error("{}: {reason}", shown(path))]
     State {
         /// The file.
         path: PathBuf,
@@ -41,7 +41,7 @@ pub enum CliError {
         reason: crate::state_file::StateFileError,
     },
     /// The dynamics failed at the given input.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {source}", shown(path))]
     Dynamics {
         /// The model or state file the input came from.
         path: PathBuf,
@@ -49,7 +49,7 @@ pub enum CliError {
         source: appell::DynamicsError,
     },
     /// A simulation failed after the output written so far (which stays complete).
-    #[error("{}: simulation failed: {}", path.display(), with_causes(source))]
+    #[error("{}: simulation failed: {}", shown(path), with_causes(source))]
     Simulation {
         /// The model file.
         path: PathBuf,
@@ -61,7 +61,7 @@ pub enum CliError {
     #[error("{0}")]
     Scenario(#[from] mta_models::scenario::ScenarioError),
     /// A model could not be built from valid parameters.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {source}", shown(path))]
     Model {
         /// The scenario (or model) file.
         path: PathBuf,
@@ -73,6 +73,18 @@ pub enum CliError {
     Reproduce {
         /// What failed.
         source: crate::reproduce::ReproduceError,
+    },
+    /// The run was interrupted (SIGINT/SIGTERM, see [`crate::interrupt`]) after writing
+    /// `rows` complete rows up to time `t`. Not a failure of the input: the binary exits with
+    /// status [`crate::interrupt::EXIT_STATUS`].
+    #[error("interrupted at t = {t} s; {rows} rows kept in {}", shown(path))]
+    Interrupted {
+        /// Time of the last row written, s (the start time if none was).
+        t: f64,
+        /// Rows written.
+        rows: usize,
+        /// Where they are.
+        path: PathBuf,
     },
     /// A command-line value is out of range or unknown.
     #[error("{option} {value}: {reason}")]
@@ -99,8 +111,13 @@ fn with_causes(e: &dyn std::error::Error) -> String {
 }
 
 /// `s` with its control characters escaped: a key or value quoted from a file (a JSON key
-/// with a line break in it) cannot split the one-line message.
-fn escape_control(s: &str) -> String {
+/// with a line break in it), or any message, cannot split the one-line message.
+///
+/// ```
+/// assert_eq!(mta::error::escape_control("a\nb\tc"), "a\\nb\\tc");
+/// assert_eq!(mta::error::escape_control("plain é"), "plain é");
+/// ```
+pub fn escape_control(s: &str) -> String {
     s.chars()
         .map(|c| {
             if c.is_control() {
@@ -110,4 +127,22 @@ fn escape_control(s: &str) -> String {
             }
         })
         .collect()
+}
+
+/// A path for an error line: as is when it holds no control character, else quoted with
+/// its control characters escaped (`"out/a\nb.csv"`, as `{:?}` writes it), so that a file
+/// name with a line break cannot split the line.
+///
+/// ```
+/// use std::path::Path;
+/// assert_eq!(mta::error::shown(Path::new("out/a.csv")), "out/a.csv");
+/// assert_eq!(mta::error::shown(Path::new("out/a\nb.csv")), "\"out/a\\nb.csv\"");
+/// ```
+pub fn shown(path: &Path) -> String {
+    let text = path.to_string_lossy();
+    if text.chars().any(char::is_control) {
+        format!("{text:?}")
+    } else {
+        text.into_owned()
+    }
 }

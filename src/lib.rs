@@ -38,9 +38,14 @@
 //! | [`state_file`] | the state file of `mta inspect` and `mta simulate` (values keyed by joint name) |
 //! | [`csv_out`] | streaming CSV of a simulation, shortest round-trip numbers, a flush per row |
 //! | [`scenario_cmd`] | `mta simulate SCENARIO.toml`: a scenario of the assembly to `timeseries.csv` and `summary.json` |
+//! | [`sweep_cmd`] | `mta sweep`: the cartesian product of parameter lists, in parallel, resumable, to `summary.csv` |
+//! | [`modes_cmd`] | `mta modes`: natural frequencies, damping ratios and mode shapes of a scenario's assembly |
+//! | [`profile_cmd`] | `mta profile`: ground profiles generated to CSV or analysed (statistics, PSD, ISO 8608 class) |
 //! | [`classic`] | the rolling disc, the Chaplygin sleigh and the articulated cart in the conventions of the SymPy references |
 //! | [`reproduce`], [`figures`], [`plot`] | `mta reproduce`: the runs, metrics, CSVs, pictures and report of the paper's figures 9–13 |
 //! | [`error`] | one readable line per failure, naming the file and the culprit |
+//! | [`interrupt`] | SIGINT/SIGTERM as a flag checked at every sample: nothing written is lost, exit status 130 |
+//! | [`progress`] | progress bars on stderr, only on a terminal and without `--quiet` |
 //!
 //! See `README.md` of the repository for the commands and `docs/` for the theory, the models,
 //! the validation and the reproduction.
@@ -51,9 +56,11 @@ pub mod csv_out;
 pub mod error;
 pub mod figures;
 pub mod inspect;
+pub mod interrupt;
 pub mod modes_cmd;
 pub mod plot;
 pub mod profile_cmd;
+pub mod progress;
 pub mod reproduce;
 pub mod scenario_cmd;
 pub mod state_file;

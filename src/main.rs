@@ -18,21 +18,13 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Generate a two-track ground profile CSV, or analyse one (statistics, spatial PSD,
-    /// ISO 8608 class).
-    ///
-    /// Example: mta profile generate --field paper-seedbed --out seedbed.csv
-    Profile(mta::profile_cmd::ProfileArgs),
-    /// Run a scenario over the cartesian product of parameter lists (in parallel,
-    /// resumable) and write DIR/summary.csv with one row of headline figures per case.
-    ///
-    /// Example: mta sweep sweeps/example.toml --out out/sweep --jobs 2
-    Sweep(mta::sweep_cmd::SweepArgs),
     /// Reproduce the paper's figures 9-13 with the shipped defaults: runs the tractor and the
     /// assembly on the field after ploughing and writes DIR/report.md, DIR/fig09.png ...
     /// DIR/fig13.png (with their CSVs) and DIR/metrics.json.
     ///
-    /// Example: mta reproduce --out out
+    /// Every file is written whole (through a temporary file and a rename): an interrupted
+    /// reproduction (Ctrl-C, exit status 130) leaves only complete files.
+    #[command(display_order = 1, after_help = REPRODUCE_EXAMPLES)]
     Reproduce {
         /// Output folder (created if missing).
         #[arg(long, default_value = "out")]
@@ -40,20 +32,9 @@ enum Command {
         /// Length of each run, s.
         #[arg(long, default_value_t = mta::reproduce::DEFAULT_DURATION, value_name = "S")]
         duration: f64,
-        /// Print nothing but errors.
-        #[arg(long)]
+        /// Print nothing but errors (no tables, no progress).
+        #[arg(long, short)]
         quiet: bool,
-    },
-    /// Print the dynamics of a URDF tree at one state as JSON (mass matrix, bias, gravity,
-    /// forward dynamics, kinetic energy, per-link W_C and W_ω).
-    ///
-    /// Example: mta inspect tests/data/trees/panda.urdf --state state.json
-    Inspect {
-        /// The URDF model (fixed base).
-        model: PathBuf,
-        /// State file {"q": {joint: value}, "v": {...}, "tau": {...}}; missing joints are 0.
-        #[arg(long)]
-        state: Option<PathBuf>,
     },
     /// Simulate the passive motion of a URDF tree under gravity (fixed base, no joint
     /// torques) and write it as CSV: `t`, `q.<joint>`…, `v.<joint>`…, `energy`.
@@ -62,13 +43,13 @@ enum Command {
     /// what was written stays complete, the error (with its time) goes to stderr and the
     /// exit status is 2.
     ///
-    /// Example: mta simulate tests/data/trees/chain_5.urdf --state s.json --t-end 2
-    ///
     /// With a scenario file (`.toml`, see docs/models.md "Scenario files"): runs the
     /// machine-tractor assembly it describes and writes DIR/timeseries.csv (the MODELS.md
     /// columns) and DIR/summary.json (the resolved scenario and headline figures).
     ///
-    /// Example: mta simulate scenarios/assembly-seedbed.toml --set run.duration=5 --out run1
+    /// Interrupted (Ctrl-C, SIGTERM): stops after the row of the next sample, keeps every
+    /// row, writes summary.json marked `"interrupted": true` and exits with status 130.
+    #[command(display_order = 2, after_help = SIMULATE_EXAMPLES)]
     Simulate {
         /// The model: a URDF file (`.urdf`) or a scenario file (`.toml`).
         model: PathBuf,
@@ -101,13 +82,62 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Print the dynamics of a URDF tree at one state as JSON (mass matrix, bias, gravity,
+    /// forward dynamics, kinetic energy, per-link W_C and W_ω).
+    #[command(display_order = 3, after_help = INSPECT_EXAMPLES)]
+    Inspect {
+        /// The URDF model (fixed base).
+        model: PathBuf,
+        /// State file {"q": {joint: value}, "v": {...}, "tau": {...}}; missing joints are 0.
+        #[arg(long)]
+        state: Option<PathBuf>,
+        /// Nothing on stderr but errors (inspect prints nothing else there; accepted as by
+        /// every subcommand).
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Small-oscillation modes of a scenario's assembly at rest on flat ground: natural
     /// frequencies, damping ratios and mode shapes of the linearised model about its static
     /// equilibrium, as a table or JSON (`--json`).
-    ///
-    /// Example: mta modes scenarios/tractor-seedbed.toml --set tractor.tyre.stiffness=400e3
+    #[command(display_order = 4, after_help = MODES_EXAMPLES)]
     Modes(mta::modes_cmd::ModesArgs),
+    /// Run a scenario over the cartesian product of parameter lists (in parallel,
+    /// resumable) and write DIR/summary.csv with one row of headline figures per case.
+    ///
+    /// Interrupted (Ctrl-C, SIGTERM): no further case starts, the running ones stop,
+    /// summary.csv keeps the finished cases and the exit status is 130; the same command
+    /// resumes with the cases not done.
+    #[command(display_order = 5, after_help = SWEEP_EXAMPLES)]
+    Sweep(mta::sweep_cmd::SweepArgs),
+    /// Generate a two-track ground profile CSV, or analyse one (statistics, spatial PSD,
+    /// ISO 8608 class).
+    #[command(display_order = 6, after_help = mta::profile_cmd::EXAMPLES)]
+    Profile(mta::profile_cmd::ProfileArgs),
 }
+
+// Examples of `--help`: real commands, run from the repository root.
+const REPRODUCE_EXAMPLES: &str = "\
+Examples:
+  mta reproduce --out out                      # the five figures, report.md, metrics.json
+  mta reproduce --out out/short --duration 5 -q";
+const SIMULATE_EXAMPLES: &str = "\
+Examples:
+  mta simulate tests/data/trees/chain_5.urdf --t-end 2 --out chain.csv
+  mta simulate tests/data/trees/panda.urdf --t-end 1 --rate 50 --method radau5 > panda.csv
+  mta simulate scenarios/assembly-seedbed.toml --set run.duration=5 --out out/run1
+  mta simulate scenarios/tractor-ploughed.toml --set run.speed=3.5 --out out/fast -q";
+const INSPECT_EXAMPLES: &str = "\
+Examples:
+  mta inspect tests/data/trees/chain_2.urdf
+  mta inspect tests/data/trees/panda.urdf --state state.json   # {\"q\": {\"panda_joint2\": 0.3}}";
+const MODES_EXAMPLES: &str = "\
+Examples:
+  mta modes scenarios/tractor-seedbed.toml
+  mta modes scenarios/assembly-seedbed.toml --set tractor.tyre.stiffness=400e3 --json";
+const SWEEP_EXAMPLES: &str = "\
+Examples:
+  mta sweep sweeps/example.toml --out out/sweep --jobs 2 --set run.duration=5
+  mta sweep sweeps/example.toml --out out/sweep --shard 1/3 --json -q   # a third of the cases";
 
 /// Options of `mta simulate` as given on the command line (unset ones take the defaults of
 /// the model kind).
@@ -118,6 +148,7 @@ struct SimulateArgs {
     method: Option<String>,
     rtol: Option<f64>,
     out: Option<PathBuf>,
+    quiet: bool,
 }
 
 fn load_state(state: &Option<PathBuf>, model: &Path) -> Result<(StateFile, PathBuf), CliError> {
@@ -140,11 +171,15 @@ fn read(path: &Path) -> Result<String, CliError> {
     })
 }
 
-fn run(cli: Cli) -> Result<(), CliError> {
+/// Any error of a subcommand: printed on one line, exit status 2 (130 after an
+/// interruption).
+type Failure = Box<dyn std::error::Error>;
+
+fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
-        Command::Profile(args) => exit_on_error(mta::profile_cmd::run(&args)),
-        Command::Sweep(args) => exit_on_error(mta::sweep_cmd::run(&args).map(|_| ())),
-        Command::Modes(args) => mta::modes_cmd::run(&args),
+        Command::Profile(args) => Ok(mta::profile_cmd::run(&args)?),
+        Command::Sweep(args) => Ok(mta::sweep_cmd::run(&args).map(|_| ())?),
+        Command::Modes(args) => Ok(mta::modes_cmd::run(&args)?),
         Command::Reproduce {
             out,
             duration,
@@ -155,20 +190,32 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     option: "--duration",
                     value: duration.to_string(),
                     reason: "must be at least 2 s",
-                });
-            }
-            mta::reproduce::reproduce(&out, &mta::reproduce::Figure::ALL, duration, |_, table| {
-                if !quiet {
-                    println!("{table}");
                 }
-            })
+                .into());
+            }
+            let bars = mta::progress::Bars::new(quiet);
+            mta::reproduce::reproduce_with(
+                &out,
+                &mta::reproduce::Figure::ALL,
+                duration,
+                &bars,
+                |_, table| {
+                    if !quiet {
+                        println!("{table}");
+                    }
+                },
+            )
             .map_err(|source| CliError::Reproduce { source })?;
             if !quiet {
                 println!("wrote {}", out.join("report.md").display());
             }
             Ok(())
         }
-        Command::Inspect { model, state } => {
+        Command::Inspect {
+            model,
+            state,
+            quiet: _,
+        } => {
             let m = appell::urdf::parse_urdf(&read(&model)?, appell::urdf::RootJoint::Fixed)
                 .map_err(|source| CliError::Urdf {
                     path: model.clone(),
@@ -214,7 +261,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 .and_then(|e| e.to_str())
                 .map(str::to_ascii_lowercase);
             if ext.as_deref() == Some("toml") {
-                return simulate_scenario_file(
+                return Ok(simulate_scenario_file(
                     model,
                     ScenarioOptions {
                         state,
@@ -226,14 +273,15 @@ fn run(cli: Cli) -> Result<(), CliError> {
                         set,
                         quiet,
                     },
-                );
+                )?);
             }
             if let Some(first) = set.first() {
                 return Err(CliError::Argument {
                     option: "--set",
                     value: first.clone(),
                     reason: "applies to scenario files (.toml) only",
-                });
+                }
+                .into());
             }
             let args = SimulateArgs {
                 state,
@@ -242,14 +290,16 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 method,
                 rtol,
                 out,
+                quiet,
             };
             match ext.as_deref() {
-                Some("urdf") => simulate_urdf(&model, &args),
+                Some("urdf") => Ok(simulate_urdf(&model, &args)?),
                 _ => Err(CliError::Argument {
                     option: "MODEL",
-                    value: model.display().to_string(),
+                    value: mta::error::shown(&model),
                     reason: "unknown model file type (expected .urdf or a .toml scenario)",
-                }),
+                }
+                .into()),
             }
         }
     }
@@ -280,7 +330,7 @@ fn simulate_scenario_file(scenario: PathBuf, o: ScenarioOptions) -> Result<(), C
     if let Some(p) = &o.state {
         return unused(
             "--state",
-            p.display().to_string(),
+            mta::error::shown(p),
             "does not apply to a scenario",
         );
     }
@@ -330,7 +380,7 @@ fn simulate_scenario_file(scenario: PathBuf, o: ScenarioOptions) -> Result<(), C
 
 /// `mta simulate MODEL.urdf`: the fixed-base tree under gravity, CSV rows as it goes.
 fn simulate_urdf(model: &Path, args: &SimulateArgs) -> Result<(), CliError> {
-    use appell::simulation::{Method, SimOptions, simulate};
+    use appell::simulation::{Method, Observer, SimOptions, simulate};
 
     let positive = |option: &'static str, x: f64| {
         if x.is_finite() && x > 0.0 {
@@ -384,7 +434,7 @@ fn simulate_urdf(model: &Path, args: &SimulateArgs) -> Result<(), CliError> {
     if let Some((name, _)) = file.tau.iter().find(|(_, x)| **x != 0.0) {
         return Err(CliError::Argument {
             option: "--state",
-            value: format!("{}: \"tau\".\"{name}\"", state_path.display()),
+            value: format!("{}: \"tau\".\"{name}\"", mta::error::shown(&state_path)),
             reason: "simulate has no joint torques (the tree moves passively)",
         });
     }
@@ -421,7 +471,24 @@ fn simulate_urdf(model: &Path, args: &SimulateArgs) -> Result<(), CliError> {
         source,
     };
     let mut csv = mta::csv_out::SimCsv::new(&m, sink).map_err(io_err)?;
-    let result = simulate(&m, &initial, t_end, &options, &mut csv);
+    let bars = mta::progress::Bars::new(args.quiet);
+    let bar = bars.time("simulate", t_end);
+    let mut interrupted = false;
+    let mut observer =
+        |m: &appell::Model, ws: &appell::Workspace, t, q: &[f64], u: &[f64], v: &[f64]| {
+            let flow = csv.observe(m, ws, t, q, u, v);
+            bar.set(t);
+            // Checked after the row is written whole: the run stops at a sample boundary.
+            interrupted = flow.is_continue() && mta::interrupt::requested();
+            if interrupted {
+                std::ops::ControlFlow::Break(())
+            } else {
+                flow
+            }
+        };
+    let result = simulate(&m, &initial, t_end, &options, &mut observer);
+    bar.finish();
+    let (rows, last_t) = (csv.rows(), csv.last_time());
     // Rows written so far are flushed whatever happened; a write error comes first (the run
     // stopped because of it).
     let written = csv.finish();
@@ -430,6 +497,13 @@ fn simulate_urdf(model: &Path, args: &SimulateArgs) -> Result<(), CliError> {
         path: model.to_path_buf(),
         source,
     })?;
+    if interrupted {
+        return Err(CliError::Interrupted {
+            t: last_t.unwrap_or(initial.t),
+            rows,
+            path: out_name,
+        });
+    }
     Ok(())
 }
 
@@ -451,15 +525,6 @@ fn one_line_usage_error(e: &clap::Error) -> String {
     format!("{msg} (see mta --help)")
 }
 
-/// `mta profile` and `mta sweep` have their own error types: printed on one line, status 2.
-fn exit_on_error<E: std::fmt::Display>(r: Result<(), E>) -> Result<(), CliError> {
-    if let Err(e) = r {
-        eprintln!("mta: {e}");
-        std::process::exit(2);
-    }
-    Ok(())
-}
-
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -477,11 +542,26 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    let long_running = matches!(
+        cli.command,
+        Command::Reproduce { .. } | Command::Simulate { .. } | Command::Sweep(_)
+    );
+    if long_running {
+        if let Err(e) = mta::interrupt::install() {
+            // Not fatal: Ctrl-C then ends the tool at once (rows written so far stay whole).
+            eprintln!("mta: warning: interruptions not handled: {e}");
+        }
+    }
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("mta: {e}");
-            ExitCode::from(2)
+            // One line whatever the message quotes (a file name with a line break, say).
+            eprintln!("mta: {}", mta::error::escape_control(&e.to_string()));
+            if mta::interrupt::requested() {
+                ExitCode::from(mta::interrupt::EXIT_STATUS)
+            } else {
+                ExitCode::from(2)
+            }
         }
     }
 }

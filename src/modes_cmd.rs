@@ -29,6 +29,10 @@ pub struct ModesArgs {
     /// Print JSON instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Nothing on stderr but errors (the analysis takes well under a second: no progress
+    /// bar).
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 /// The analysis of a scenario.

@@ -38,24 +38,39 @@ pub const PEAKS: usize = 4;
 /// Peaks below this fraction of the largest amplitude are not reported.
 pub const PEAK_FLOOR: f64 = 0.01;
 
+/// Examples of `mta profile --help` (real commands, run from the repository root).
+pub const EXAMPLES: &str = "\
+Examples:
+  mta profile generate --field iso8608 --class C --seed 1 --out c.csv
+  mta profile generate --field paper-seedbed --out seedbed.csv
+  mta profile analyse c.csv --plot c.png
+  mta profile analyse seedbed.csv --speed 2.8 --json";
+
 /// `mta profile`: generate or analyse a two-track profile CSV.
 #[derive(Debug, Clone, Args)]
 pub struct ProfileArgs {
     /// What to do.
     #[command(subcommand)]
     pub action: ProfileAction,
+    /// Nothing on stderr but errors (profiles take well under a second: no progress bar).
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
 }
 
 /// The two modes of `mta profile`.
 #[derive(Debug, Clone, Subcommand)]
 pub enum ProfileAction {
     /// Write a two-track profile CSV `distance,left,right` sampled from a built-in field.
-    ///
-    /// Example: mta profile generate --field iso8608 --class C --seed 1 --out c.csv
+    #[command(after_help = "\
+Examples:
+  mta profile generate --field iso8608 --class C --seed 1 --out c.csv
+  mta profile generate --field paper-ploughed --length 100 --spacing 0.02 --out ploughed.csv")]
     Generate(GenerateArgs),
     /// Statistics, spatial PSD and ISO 8608 class of a profile CSV.
-    ///
-    /// Example: mta profile analyse c.csv --plot c.png
+    #[command(after_help = "\
+Examples:
+  mta profile analyse c.csv --plot c.png
+  mta profile analyse c.csv --speed 3.5 --json")]
     Analyse(AnalyseArgs),
 }
 
@@ -129,7 +144,7 @@ pub enum ProfileError {
     #[error("{0}")]
     Plot(#[from] crate::plot::PlotError),
     /// A file could not be written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {source}", crate::error::shown(path))]
     Io {
         /// The file.
         path: PathBuf,

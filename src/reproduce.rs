@@ -27,6 +27,8 @@ use mta_models::run::{RunOptions, run};
 use mta_models::terrain::{HeightField, PaperField};
 use serde::Serialize;
 
+use crate::progress::Bars;
+
 /// The paper's figures reproduced here.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Figure {
@@ -114,8 +116,17 @@ pub enum ReproduceError {
     /// A ride-analysis step failed (e.g. a signal too short for the PSD).
     #[error("analysis: {0}")]
     Ride(#[from] mta_models::ride::RideError),
+    /// Interrupted (SIGINT/SIGTERM, [`crate::interrupt`]) during the `run` run at time `t`;
+    /// every file written before is complete.
+    #[error("interrupted at t = {t} s of the {run} run; the files written so far are complete")]
+    Interrupted {
+        /// Time of the last sample, s.
+        t: f64,
+        /// Which run (`tractor`, `assembly`).
+        run: &'static str,
+    },
     /// A file could not be written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {source}", crate::error::shown(path))]
     Io {
         /// The file.
         path: PathBuf,
@@ -157,6 +168,17 @@ impl Case {
     }
 }
 
+impl Case {
+    /// `assembly` with the sower, else `tractor`.
+    pub fn name(&self) -> &'static str {
+        if self.config.sower.is_some() {
+            "assembly"
+        } else {
+            "tractor"
+        }
+    }
+}
+
 /// A recorded run: the output columns over time.
 #[derive(Clone, Debug)]
 pub struct Record {
@@ -194,6 +216,15 @@ impl Record {
 
 /// Runs a case.
 pub fn run_case(case: &Case) -> Result<Record, ReproduceError> {
+    run_case_observed(case, |_| {})
+}
+
+/// Runs a case, calling `on_time(t - t0)` at every sample (for a progress bar). Stops with
+/// [`ReproduceError::Interrupted`] at the first sample after an interruption.
+pub fn run_case_observed(
+    case: &Case,
+    mut on_time: impl FnMut(f64),
+) -> Result<Record, ReproduceError> {
     let terrain: Arc<dyn HeightField> = Arc::new(case.field.two_track(case.config.tractor.track)?);
     let assembly = Assembly::build(&case.config, Arc::clone(&terrain))?;
     let state = assembly.initial_state(terrain.as_ref())?;
@@ -201,13 +232,26 @@ pub fn run_case(case: &Case) -> Result<Record, ReproduceError> {
     columns.remove(0);
     let mut t = Vec::new();
     let mut data = vec![Vec::new(); columns.len()];
+    let mut interrupted = false;
     run(&assembly, &state, &case.options, |time, values| {
         t.push(time);
         for (d, v) in data.iter_mut().zip(values) {
             d.push(*v);
         }
-        ControlFlow::Continue(())
+        on_time(time - state.t);
+        interrupted = crate::interrupt::requested();
+        if interrupted {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
     })?;
+    if interrupted {
+        return Err(ReproduceError::Interrupted {
+            t: t.last().copied().unwrap_or(state.t),
+            run: case.name(),
+        });
+    }
     let skip = ((case.transient * case.options.sample_rate).round() as usize)
         .min(t.len().saturating_sub(1));
     Ok(Record {
@@ -501,12 +545,24 @@ pub fn reproduce_figures(
     out: &Path,
     figures: &[Figure],
     duration: f64,
+    on_figure: impl FnMut(Figure, &str),
+) -> Result<Reproduction, ReproduceError> {
+    reproduce_figures_with(out, figures, duration, &Bars::hidden(), on_figure)
+}
+
+/// [`reproduce_figures`] with progress bars: one for the figures, one for each run.
+pub fn reproduce_figures_with(
+    out: &Path,
+    figures: &[Figure],
+    duration: f64,
+    bars: &Bars,
     mut on_figure: impl FnMut(Figure, &str),
 ) -> Result<Reproduction, ReproduceError> {
     std::fs::create_dir_all(out).map_err(|source| ReproduceError::Io {
         path: out.to_path_buf(),
         source,
     })?;
+    let overall = bars.count("figures", figures.len());
     let mut records: BTreeMap<bool, Record> = BTreeMap::new();
     let mut all = BTreeMap::new();
     for &fig in figures {
@@ -514,18 +570,45 @@ pub fn reproduce_figures(
         let r = match records.entry(sower) {
             std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
             std::collections::btree_map::Entry::Vacant(e) => {
-                e.insert(run_case(&Case::paper(sower, duration))?)
+                e.insert(run_with_bar(&Case::paper(sower, duration), bars)?)
             }
         };
         let r = &*r;
         let ms = metrics(fig, r)?;
         let (header, cols) = figure_table(fig, r)?;
         write_csv(&out.join(format!("{}.csv", fig.name())), &header, &cols)?;
-        crate::figures::draw(fig, r, &out.join(format!("{}.png", fig.name())))?;
-        on_figure(fig, &table(fig, &ms));
+        let picture = out.join(format!("{}.png", fig.name()));
+        via_tmp(&picture, |tmp| crate::figures::draw(fig, r, tmp))?;
+        bars.suspend(|| on_figure(fig, &table(fig, &ms)));
         all.insert(fig, ms);
+        overall.inc(1);
     }
+    overall.finish_and_clear();
     Ok(Reproduction { metrics: all })
+}
+
+/// Runs `case` with a bar of its simulated time.
+fn run_with_bar(case: &Case, bars: &Bars) -> Result<Record, ReproduceError> {
+    let bar = bars.time(&format!("{} run", case.name()), case.options.duration);
+    let r = run_case_observed(case, |t| bar.set(t));
+    bar.finish();
+    r
+}
+
+/// Writes `path` through `write(tmp)` to a sibling `NAME.tmp.EXT` (same format by the
+/// extension) and a rename, so that an interrupted run leaves no half-drawn picture.
+fn via_tmp(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), ReproduceError>,
+) -> Result<(), ReproduceError> {
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("file");
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    let tmp = path.with_file_name(format!("{stem}.tmp.{ext}"));
+    write(&tmp)?;
+    std::fs::rename(&tmp, path).map_err(|source| ReproduceError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// All five figures into `out` (see [`reproduce_figures`]), then `metrics.json` and
@@ -536,9 +619,24 @@ pub fn reproduce(
     duration: f64,
     on_figure: impl FnMut(Figure, &str),
 ) -> Result<Reproduction, ReproduceError> {
-    let rep = reproduce_figures(out, figures, duration, on_figure)?;
-    let run = run_case(&Case::paper(true, duration.min(10.0)))?;
-    crate::figures::animate(&run, &out.join("assembly.gif"))?;
+    reproduce_with(out, figures, duration, &Bars::hidden(), on_figure)
+}
+
+/// [`reproduce`] with progress bars (see [`reproduce_figures_with`]). Every file is written
+/// through a temporary sibling and a rename: an interruption
+/// ([`ReproduceError::Interrupted`]) leaves complete files only.
+pub fn reproduce_with(
+    out: &Path,
+    figures: &[Figure],
+    duration: f64,
+    bars: &Bars,
+    on_figure: impl FnMut(Figure, &str),
+) -> Result<Reproduction, ReproduceError> {
+    let rep = reproduce_figures_with(out, figures, duration, bars, on_figure)?;
+    let run = run_with_bar(&Case::paper(true, duration.min(10.0)), bars)?;
+    via_tmp(&out.join("assembly.gif"), |tmp| {
+        crate::figures::animate(&run, tmp)
+    })?;
     let json = serde_json::to_string_pretty(&rep.to_json()).expect("json");
     let path = out.join("metrics.json");
     write_atomic(&path, json.as_bytes()).map_err(|source| ReproduceError::Io {

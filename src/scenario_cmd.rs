@@ -6,11 +6,14 @@
 //! * `summary.json` (written to `summary.json.tmp`, then renamed): `scenario` (every
 //!   parameter used, presets and field included, as resolved by
 //!   [`Scenario::load`]), `headline` ([`mta_models::scenario::headline`]), `source`,
-//!   `overrides`, and `run` (rows, end time, integrator counters, wall time).
+//!   `overrides`, and `run` (rows, end time, integrator counters, wall time,
+//!   `interrupted` and `t_end_reached`, the time of the last row).
 //!
 //! A failed run leaves `timeseries.csv` complete up to the failure and no `summary.json`.
+//! An interrupted run ([`crate::interrupt`]) stops after the row of the next sample, keeps
+//! every row, writes `summary.json` with `"interrupted": true` (its headline figures are
+//! those of the rows kept) and returns [`CliError::Interrupted`].
 
-use std::io::{IsTerminal, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -21,6 +24,8 @@ use mta_models::scenario::{ResolvedScenario, Scenario};
 
 use crate::csv_out::CsvWriter;
 use crate::error::CliError;
+use crate::progress::Bars;
+use crate::reproduce::write_atomic;
 
 /// What `mta simulate SCENARIO.toml` was asked to do.
 #[derive(Clone, Debug)]
@@ -87,10 +92,11 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
     if !args.quiet {
         eprintln!("mta: {}", describe(&resolved));
     }
-    let progress = !args.quiet && std::io::stderr().is_terminal();
-    let (t0, t1) = (state.t, state.t + options.duration);
-    let mut next_report = 0.1;
-    let mut write_error = None;
+    let bars = Bars::new(args.quiet);
+    let bar = bars.time("simulate", options.duration);
+    let t0 = state.t;
+    let (mut write_error, mut interrupted) = (None, false);
+    let mut last_t = t0;
     let result = mta_models::run::run(&assembly, &state, &options, |t, values| {
         csv.start_row();
         csv.push(t);
@@ -100,19 +106,16 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
             return ControlFlow::Break(());
         }
         series.push(t, values);
-        if progress && (t - t0) >= next_report * (t1 - t0) {
-            eprint!(
-                "\rmta: t = {t:.2} s ({:3.0} %)",
-                100.0 * (t - t0) / (t1 - t0)
-            );
-            let _ = std::io::stderr().flush();
-            next_report += 0.1;
+        last_t = t;
+        bar.set(t - t0);
+        // Checked after the row is written whole: the run stops at a sample boundary.
+        if crate::interrupt::requested() {
+            interrupted = true;
+            return ControlFlow::Break(());
         }
         ControlFlow::Continue(())
     });
-    if progress {
-        eprintln!();
-    }
+    bar.finish();
     let rows = csv.rows();
     let finished = csv.finish();
     if let Some(e) = write_error {
@@ -137,13 +140,20 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
             "accepted_steps": summary.stats.accepted,
             "rejected_steps": summary.stats.rejected,
             "wall_time": started.elapsed().as_secs_f64(),
+            "interrupted": interrupted,
+            "t_end_reached": last_t,
         },
         "columns": columns,
     });
-    let tmp = args.out.join("summary.json.tmp");
-    let text = serde_json::to_string_pretty(&json).expect("summaries serialize");
-    std::fs::write(&tmp, text + "\n").map_err(io(&tmp))?;
-    std::fs::rename(&tmp, &summary_path).map_err(io(&summary_path))?;
+    let text = serde_json::to_string_pretty(&json).expect("summaries serialize") + "\n";
+    write_atomic(&summary_path, text.as_bytes()).map_err(io(&summary_path))?;
+    if interrupted {
+        return Err(CliError::Interrupted {
+            t: last_t,
+            rows,
+            path: csv_path,
+        });
+    }
     if !args.quiet {
         eprintln!(
             "mta: wrote {} ({rows} rows) and {} in {:.1} s",

@@ -35,7 +35,11 @@
 //! the old results).
 //!
 //! Resumable: a case whose `summary.json` exists is skipped (a `summary.json` is only
-//! written once its run is complete). A `summary.json` written with other overrides (the
+//! written once its run is complete, or when it was interrupted, and then it says so in
+//! `run.interrupted`: such a case is run again and is not in `summary.csv`). On SIGINT or
+//! SIGTERM ([`crate::interrupt`]) no further case starts, the running ones stop at their next
+//! sample, `summary.csv` is rewritten with the finished cases and the run ends with
+//! [`SweepError::Interrupted`]; the same command resumes. A `summary.json` written with other overrides (the
 //! sweep file changed) is an error rather than being reused or overwritten. `--shard K/N`
 //! runs only the cases with `index % N == K - 1`.
 //!
@@ -53,7 +57,8 @@ use rayon::prelude::*;
 use serde_json::Value as Json;
 use toml::{Table, Value};
 
-use crate::error::CliError;
+use crate::error::{CliError, shown};
+use crate::progress::Bars;
 use crate::scenario_cmd::{ScenarioArgs, simulate_scenario};
 
 /// `mta sweep`.
@@ -87,7 +92,7 @@ pub struct SweepArgs {
 #[non_exhaustive]
 pub enum SweepError {
     /// The sweep file is not readable or not valid TOML.
-    #[error("{}: {message}", file.display())]
+    #[error("{}: {message}", shown(file))]
     File {
         /// The sweep file.
         file: PathBuf,
@@ -95,7 +100,7 @@ pub enum SweepError {
         message: String,
     },
     /// A key of the sweep file is missing, unknown or has a bad value.
-    #[error("{}: {key}: {reason}", file.display())]
+    #[error("{}: {key}: {reason}", shown(file))]
     Key {
         /// The sweep file.
         file: PathBuf,
@@ -105,7 +110,7 @@ pub enum SweepError {
         reason: String,
     },
     /// A case does not load (unknown scenario key, bad value, missing base file, ...).
-    #[error("{}: case {index} ({overrides}): {source}", file.display())]
+    #[error("{}: case {index} ({overrides}): {source}", shown(file))]
     Case {
         /// The sweep file.
         file: PathBuf,
@@ -127,12 +132,28 @@ pub enum SweepError {
         reason: &'static str,
     },
     /// An output file could not be read or written.
-    #[error("{}: {message}", path.display())]
+    #[error("{}: {message}", shown(path))]
     Output {
         /// The file.
         path: PathBuf,
         /// What is wrong.
         message: String,
+    },
+    /// The sweep was interrupted (SIGINT/SIGTERM): the finished cases are in `summary.csv`;
+    /// the same command resumes with the others.
+    #[error(
+        "interrupted: {done} of {selected} cases done, {rows} rows in {}; run the same command again to resume",
+        shown(summary)
+    )]
+    Interrupted {
+        /// Cases of this shard finished (now or before).
+        done: usize,
+        /// Cases of this shard.
+        selected: usize,
+        /// Rows in summary.csv.
+        rows: usize,
+        /// `DIR/summary.csv`.
+        summary: PathBuf,
     },
     /// Some cases failed (each was reported on stderr).
     #[error("{failed} of {selected} cases failed; first: case {index}: {first}")]
@@ -146,6 +167,21 @@ pub enum SweepError {
         /// Its error.
         first: String,
     },
+}
+
+/// What became of a case run now.
+#[derive(Debug)]
+enum Outcome {
+    Done,
+    Failed(CliError),
+    /// Stopped by a signal (its `summary.json` says so) or not started after one.
+    Interrupted,
+}
+
+/// Whether a case's `summary.json` is that of an interrupted run (`run.interrupted`): such a
+/// case is run again and left out of `summary.csv`.
+fn was_interrupted(summary: &Json) -> bool {
+    summary.pointer("/run/interrupted").and_then(Json::as_bool) == Some(true)
 }
 
 /// A parsed sweep file.
@@ -271,7 +307,7 @@ impl Sweep {
         if !base.is_file() {
             return Err(key_err(
                 "base",
-                format!("{}: no such scenario file", base.display()),
+                format!("{}: no such scenario file", shown(&base)),
             ));
         }
         Ok(Self {
@@ -409,6 +445,8 @@ pub struct SweepReport {
     pub skipped: usize,
     /// Cases that failed.
     pub failed: usize,
+    /// Cases stopped or not started because of an interruption (run again to resume).
+    pub interrupted: usize,
     /// Rows in summary.csv (cases with a summary, all shards).
     pub rows: usize,
     /// `DIR/summary.csv`.
@@ -473,6 +511,10 @@ pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
             continue;
         }
         let json = read_summary(&summary)?;
+        if was_interrupted(&json) {
+            todo.push(*c);
+            continue;
+        }
         let written: Vec<String> = json
             .get("overrides")
             .and_then(|o| serde_json::from_value(o.clone()).ok())
@@ -510,43 +552,73 @@ pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
             value: jobs.to_string(),
             reason: "the thread pool could not be built",
         })?;
-    let done = AtomicUsize::new(0);
-    let results: Vec<(usize, Result<(), CliError>)> = pool.install(|| {
+    let bars = Bars::new(args.quiet);
+    let bar = bars.count("cases", todo.len());
+    let (done, failed) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    let results: Vec<(usize, Outcome)> = pool.install(|| {
         todo.par_iter()
             .map(|c| {
+                // After a signal no case starts; the running ones stop at their next sample.
+                if crate::interrupt::requested() {
+                    return (c.index, Outcome::Interrupted);
+                }
                 let t = Instant::now();
                 let r = simulate_scenario(&ScenarioArgs {
                     scenario: sweep.base.clone(),
                     overrides: c.overrides.clone(),
                     out: case_dir(&args.out, c.index),
                     quiet: true,
-                })
-                .map(|_| ());
-                let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                });
+                let outcome = match r {
+                    Ok(_) => Outcome::Done,
+                    Err(CliError::Interrupted { .. }) => Outcome::Interrupted,
+                    Err(e) => Outcome::Failed(e),
+                };
+                let d = match &outcome {
+                    Outcome::Interrupted => return (c.index, outcome),
+                    Outcome::Done => done.fetch_add(1, Ordering::Relaxed) + 1,
+                    Outcome::Failed(_) => {
+                        let f = failed.fetch_add(1, Ordering::Relaxed) + 1;
+                        bar.set_message(format!("({f} failed)"));
+                        done.load(Ordering::Relaxed)
+                    }
+                };
+                bar.inc(1);
                 if !args.quiet {
-                    match &r {
-                        Ok(()) => eprintln!(
+                    bars.suspend(|| match &outcome {
+                        Outcome::Failed(e) => eprintln!("mta: case {} failed: {e}", c.index),
+                        _ => eprintln!(
                             "mta: case {} done in {:.1} s ({d}/{})",
                             c.index,
                             t.elapsed().as_secs_f64(),
                             todo.len()
                         ),
-                        Err(e) => eprintln!("mta: case {} failed: {e}", c.index),
-                    }
+                    });
                 }
-                (c.index, r)
+                (c.index, outcome)
             })
             .collect()
     });
-    let failures: Vec<&(usize, Result<(), CliError>)> =
-        results.iter().filter(|(_, r)| r.is_err()).collect();
+    bar.finish_and_clear();
+    let failures: Vec<(usize, &CliError)> = results
+        .iter()
+        .filter_map(|(i, o)| match o {
+            Outcome::Failed(e) => Some((*i, e)),
+            _ => None,
+        })
+        .collect();
+    let interrupted = results
+        .iter()
+        .filter(|(_, o)| matches!(o, Outcome::Interrupted))
+        .count();
     let rows = write_summary_csv(&sweep, &cases, &args.out)?;
     let report = SweepReport {
         cases: total,
         selected: selected.len(),
-        run: results.len() - failures.len(),
+        run: results.len() - failures.len() - interrupted,
         skipped,
         failed: failures.len(),
+        interrupted,
         rows,
         summary: args.out.join("summary.csv"),
         wall_time: started.elapsed().as_secs_f64(),
@@ -564,7 +636,15 @@ pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
             report.wall_time
         );
     }
-    if let Some((index, Err(e))) = failures.first() {
+    if interrupted > 0 {
+        return Err(SweepError::Interrupted {
+            done: skipped + report.run,
+            selected: selected.len(),
+            rows,
+            summary: report.summary,
+        });
+    }
+    if let Some((index, e)) = failures.first() {
         return Err(SweepError::Failed {
             failed: failures.len(),
             selected: selected.len(),
@@ -596,6 +676,9 @@ pub fn write_summary_csv(sweep: &Sweep, cases: &[Case], out: &Path) -> Result<us
             continue;
         }
         let json = read_summary(&path)?;
+        if was_interrupted(&json) {
+            continue;
+        }
         text.push_str(&c.index.to_string());
         for v in &c.values {
             text.push(',');
