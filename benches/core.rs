@@ -11,6 +11,13 @@
 //! | `kinematics` | `update_positions(q)` (poses, Jacobian, world inertias) | `computeJointJacobians(model, data, q)` |
 //! | `structural` | `update_kinematics(q, v)` + `update_structural` | — |
 //!
+//! Group `assembly_core`: the pieces of one reduced right-hand side of the machine-tractor
+//! assembly (`mta_models::assembly`, tractor + sower, 17 velocities, 4 constraint rows) on
+//! flat ground at its initial state: `positions` (`update_positions`),
+//! `velocities_from_pseudo` (positions, $A$, $b$, $G$, $g$, $u$), `update_velocities`,
+//! `crba`, `bias_current`, `force_elements` (the model crate's loads alone) and
+//! `reduced_dynamics` (everything). The core's share is `reduced_dynamics` − `force_elements`.
+//!
 //! Every call's inputs and outputs go through [`black_box`]. Run with
 //! `RUSTFLAGS="-C target-cpu=native" cargo bench --bench core` to match Pinocchio's
 //! `-march=native` build. `MTA_BENCH_FILTER=<model,...>` restricts the models.
@@ -252,5 +259,67 @@ fn bench_core(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_core);
+/// The pieces of the assembly's reduced right-hand side (see the module docs).
+fn bench_assembly_core(c: &mut Criterion) {
+    use appell::reduced::{choose_partition, reduced_dynamics, velocities_from_pseudo};
+    use mta_models::assembly::{Assembly, AssemblyConfig};
+    use mta_models::params::{SowerParams, TractorParams};
+    use mta_models::terrain::Flat;
+    use std::sync::Arc;
+
+    let config = AssemblyConfig {
+        tractor: TractorParams::khtz_242k(),
+        sower: Some(SowerParams::vega_8_profi()),
+        speed: 2.8,
+    };
+    let field = Arc::new(Flat::new(0.0));
+    let asm = Assembly::build(&config, field.clone()).expect("assembly");
+    let s = asm.initial_state(&*field).expect("initial state");
+    let m = &asm.model;
+    let (t, q, v) = (s.t, s.q.as_slice(), s.v.as_slice());
+    let mut ws = Workspace::new(m);
+    choose_partition(m, &mut ws, t, q).expect("partition");
+    reduced_dynamics(m, &mut ws, t, q, v, None).expect("rhs");
+    let u = ws.u_full().as_slice().to_vec();
+
+    let mut g = c.benchmark_group("assembly_core");
+    configure(&mut g);
+    g.bench_function("positions", |b| {
+        b.iter(|| kinematics::update_positions(m, &mut ws, black_box(q)).expect("positions"))
+    });
+    g.bench_function("velocities_from_pseudo", |b| {
+        b.iter(|| velocities_from_pseudo(m, &mut ws, t, black_box(q), black_box(v)).expect("u"))
+    });
+    g.bench_function("update_velocities", |b| {
+        b.iter(|| kinematics::update_velocities(m, &mut ws, black_box(&u)).expect("velocities"))
+    });
+    g.bench_function("crba", |b| {
+        b.iter(|| black_box(dynamics::crba(m, &mut ws)[(0, 0)]))
+    });
+    g.bench_function("bias_current", |b| {
+        b.iter(|| black_box(dynamics::bias_current(m, &mut ws)[0]))
+    });
+    let mut tau = vec![0.0; m.nu()];
+    g.bench_function("force_elements", |b| {
+        b.iter(|| {
+            ws.clear_external_forces();
+            tau.fill(0.0);
+            for f in m.force_elements() {
+                f.apply(m, &mut ws, t, black_box(q), black_box(&u), &mut tau)
+                    .expect("force");
+            }
+            black_box(tau[0])
+        })
+    });
+    g.bench_function("reduced_dynamics", |b| {
+        b.iter(|| {
+            black_box(
+                reduced_dynamics(m, &mut ws, t, black_box(q), black_box(v), None).expect("rhs")[0],
+            )
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_core, bench_assembly_core);
 criterion_main!(benches);

@@ -475,10 +475,66 @@ pub fn forward_dynamics_crba<'w>(
     for k in 0..model.nu() {
         ws.udot[k] = tau[k] - ws.h[k];
     }
+    let n = model.nu();
     ws.chol.copy_from(&ws.mass);
-    cholesky_in_place(&mut ws.chol).ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
-    cholesky_solve(&ws.chol, ws.udot.as_mut_slice());
+    cholesky_factor(ws.chol.as_mut_slice(), n)
+        .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
+    cholesky_solve_packed(ws.chol.as_slice(), n, ws.udot.as_mut_slice());
     Ok(&ws.udot)
+}
+
+/// In-place Cholesky factorization $A = L L^T$ of the column-major $n \times n$ matrix in
+/// `a[..n * n]` (lower triangle overwritten by $L$, the upper one left as it was); `None`
+/// when $A$ is not positive definite. The same operations, in the same order, as
+/// [`cholesky_in_place`], arranged left-looking so that every inner loop runs down a
+/// contiguous column. Allocation-free.
+pub fn cholesky_factor(a: &mut [f64], n: usize) -> Option<()> {
+    let a = &mut a[..n * n];
+    for j in 0..n {
+        let (left, right) = a.split_at_mut(j * n);
+        let cj = &mut right[j..n];
+        // Column j, rows j..n: a_ij -= l_ik l_jk for k = 0..j in turn.
+        for ck in left.chunks_exact(n) {
+            let ljk = ck[j];
+            for (x, l) in cj.iter_mut().zip(&ck[j..]) {
+                *x -= l * ljk;
+            }
+        }
+        let d = cj[0];
+        if d <= 0.0 || !d.is_finite() {
+            return None;
+        }
+        let l = d.sqrt();
+        cj[0] = l;
+        for x in &mut cj[1..] {
+            *x /= l;
+        }
+    }
+    Some(())
+}
+
+/// Solves $L L^T x = b$ in place with the factor of [`cholesky_factor`] (column-major
+/// $n \times n$ in `l[..n * n]`); the same operations as [`cholesky_solve`].
+pub fn cholesky_solve_packed(l: &[f64], n: usize, b: &mut [f64]) {
+    let (l, b) = (&l[..n * n], &mut b[..n]);
+    // Forward, column by column: b_i -= l_ik b_k for k = 0..i in turn, then b_i /= l_ii.
+    for k in 0..n {
+        let c = &l[k * n..k * n + n];
+        let bk = b[k] / c[k];
+        b[k] = bk;
+        for (x, lik) in b[k + 1..].iter_mut().zip(&c[k + 1..]) {
+            *x -= lik * bk;
+        }
+    }
+    // Backward: b_i = (b_i - sum_{k>i} l_ki b_k) / l_ii, a dot product down column i.
+    for i in (0..n).rev() {
+        let c = &l[i * n..i * n + n];
+        let mut s = b[i];
+        for (lki, bk) in c[i + 1..].iter().zip(&b[i + 1..]) {
+            s -= lki * bk;
+        }
+        b[i] = s / c[i];
+    }
 }
 
 /// In-place Cholesky factorization $A = L L^T$ (lower triangle of `a` overwritten by $L$);
@@ -592,4 +648,40 @@ fn add_wrench(model: &Model, ws: &Workspace, body: crate::BodyId, w: &Force, out
 /// Spatial inertia of body `i` in world axes about the reference point (current positions).
 pub fn world_inertia(ws: &Workspace, body: crate::BodyId) -> SpatialInertia {
     ws.inertia_w[body.0]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// The packed Cholesky does the general one's operations in the same order: equal bit
+    /// for bit, and $L L^T x = b$ holds (reference: the product of the factors).
+    #[test]
+    fn packed_cholesky_matches_general() {
+        let n = 7;
+        let b = DMatrix::from_fn(n, n, |i, j| ((i * 7 + j * 3) % 11) as f64 / 11.0 - 0.4);
+        let a = &b * b.transpose() + DMatrix::identity(n, n);
+        let mut general = a.clone();
+        cholesky_in_place(&mut general).expect("positive definite");
+        let mut packed = a.clone();
+        cholesky_factor(packed.as_mut_slice(), n).expect("positive definite");
+        let rhs: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+        let (mut x1, mut x2) = (rhs.clone(), rhs.clone());
+        cholesky_solve(&general, &mut x1);
+        cholesky_solve_packed(packed.as_slice(), n, &mut x2);
+        for j in 0..n {
+            for i in j..n {
+                assert_eq!(general[(i, j)].to_bits(), packed[(i, j)].to_bits());
+            }
+        }
+        assert_eq!(x1, x2);
+        let ax = &a * nalgebra::DVector::from_column_slice(&x2);
+        for (l, r) in ax.iter().zip(&rhs) {
+            assert!((l - r).abs() < 1e-12, "{l} vs {r}");
+        }
+        // Not positive definite: refused.
+        let mut neg = -a;
+        assert!(cholesky_factor(neg.as_mut_slice(), n).is_none());
+    }
 }

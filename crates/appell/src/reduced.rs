@@ -18,7 +18,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::dynamics::{bias_current, cholesky_in_place, cholesky_solve, crba};
+use crate::dynamics::{bias_current, cholesky_factor, cholesky_solve_packed, crba};
 use crate::error::{DynamicsError, check_input};
 use crate::kinematics::{update_positions, update_velocities};
 use crate::model::Model;
@@ -49,6 +49,9 @@ pub(crate) struct Reduced {
     pub cols: Vec<usize>,
     pub gmat: DMatrix<f64>,
     pub gvec: DVector<f64>,
+    /// $[-A_d^{-1} A_i \;\; A_d^{-1} b]$ row-major ($m \times (n_v + 1)$): row $r$ holds the
+    /// dependent velocity `dep[r]`'s row of $G$, then its entry of $g$.
+    pub gd: Vec<f64>,
     pub w: DVector<f64>,
     pub u: DVector<f64>,
     pub udot: DVector<f64>,
@@ -87,6 +90,7 @@ impl Reduced {
             cols: vec![0; nu],
             gmat: DMatrix::zeros(nu, nv),
             gvec: DVector::zeros(nu),
+            gd: vec![0.0; m * (nv + 1)],
             w: DVector::zeros(nu),
             u: DVector::zeros(nu),
             udot: DVector::zeros(nu),
@@ -105,8 +109,10 @@ impl Reduced {
 
 /// Stacks the constraint rows $A$, $b$ on the current positions.
 fn fill_constraints(model: &Model, ws: &mut Workspace, t: f64) {
-    let mut red = std::mem::replace(&mut ws.red, Reduced::empty());
-    red.a.fill(0.0);
+    // Moved out for the constraints' shared borrow of the workspace (no allocation).
+    let mut a = std::mem::replace(&mut ws.red.a, DMatrix::zeros(0, 0));
+    let mut b = std::mem::replace(&mut ws.red.b, DVector::zeros(0));
+    a.fill(0.0);
     let mut row = 0;
     for c in model.constraints() {
         let d = c.dim();
@@ -114,47 +120,16 @@ fn fill_constraints(model: &Model, ws: &mut Workspace, t: f64) {
             model,
             ws,
             t,
-            red.a.rows_mut(row, d),
-            &mut red.b.as_mut_slice()[row..row + d],
+            a.rows_mut(row, d),
+            &mut b.as_mut_slice()[row..row + d],
         );
         row += d;
     }
-    ws.red = red;
+    ws.red.a = a;
+    ws.red.b = b;
 }
 
 impl Reduced {
-    fn empty() -> Self {
-        Self {
-            m: 0,
-            a: DMatrix::zeros(0, 0),
-            b: DVector::zeros(0),
-            gamma: DVector::zeros(0),
-            row_owner: Vec::new(),
-            indep: Vec::new(),
-            dep: Vec::new(),
-            lu: DMatrix::zeros(0, 0),
-            piv: Vec::new(),
-            work: DMatrix::zeros(0, 0),
-            work_b: DVector::zeros(0),
-            rows: Vec::new(),
-            cols: Vec::new(),
-            gmat: DMatrix::zeros(0, 0),
-            gvec: DVector::zeros(0),
-            w: DVector::zeros(0),
-            u: DVector::zeros(0),
-            udot: DVector::zeros(0),
-            tau: DVector::zeros(0),
-            mg: DMatrix::zeros(0, 0),
-            mred: DMatrix::zeros(0, 0),
-            fred: DVector::zeros(0),
-            vdot: DVector::zeros(0),
-            tmp: DVector::zeros(0),
-            quality: 1.0,
-            best_quality: 1.0,
-            chosen: true,
-        }
-    }
-
     /// Complete-pivoting elimination on a copy of $A$: the best dependent columns, the
     /// smallest pivot relative to the largest entry, or the rows that could not be pivoted.
     fn best_partition(&mut self, model: &Model) -> Result<f64, DynamicsError> {
@@ -307,67 +282,73 @@ impl Reduced {
         Some(if m == 0 { 1.0 } else { min_pivot / scale })
     }
 
-    /// Solves $A_d x = y$ in place (y of length m).
-    fn solve(lu: &DMatrix<f64>, piv: &[usize], y: &mut [f64]) {
+    /// Solves $A_d X = Y$ in place for the row-major $m \times n$ block `y` (`n` = its
+    /// length / m): the pivots' row swaps, then forward and back substitution with the
+    /// factor of [`factor`](Self::factor), row operations over all right-hand sides at once.
+    fn solve_block(lu: &DMatrix<f64>, piv: &[usize], y: &mut [f64]) {
         let m = piv.len();
-        for (k, &p) in piv.iter().enumerate() {
-            y.swap(k, p);
+        if m == 0 {
+            return;
         }
-        for i in 0..m {
-            let mut s = y[i];
-            for k in 0..i {
-                s -= lu[(i, k)] * y[k];
+        let n = y.len() / m;
+        let lu = lu.as_slice();
+        for (k, &p) in piv.iter().enumerate() {
+            if p != k {
+                let (lo, hi) = y.split_at_mut(p * n);
+                lo[k * n..k * n + n].swap_with_slice(&mut hi[..n]);
             }
-            y[i] = s;
+        }
+        for i in 1..m {
+            let (done, rest) = y.split_at_mut(i * n);
+            let yi = &mut rest[..n];
+            for (k, yk) in done.chunks_exact(n).enumerate() {
+                let f = lu[k * m + i];
+                for (x, z) in yi.iter_mut().zip(yk) {
+                    *x -= f * z;
+                }
+            }
         }
         for i in (0..m).rev() {
-            let mut s = y[i];
-            for k in i + 1..m {
-                s -= lu[(i, k)] * y[k];
+            let (head, rest) = y.split_at_mut((i + 1) * n);
+            let yi = &mut head[i * n..];
+            for (k, yk) in rest.chunks_exact(n).enumerate() {
+                let f = lu[(i + 1 + k) * m + i];
+                for (x, z) in yi.iter_mut().zip(yk) {
+                    *x -= f * z;
+                }
             }
-            y[i] = s / lu[(i, i)];
+            let d = lu[i * m + i];
+            for x in yi.iter_mut() {
+                *x /= d;
+            }
         }
     }
 
-    /// Forms $G$ and $g$ from the factorization.
+    /// Forms $G$ and $g$ from the factorization: one block solve for the dependent rows
+    /// ([`gd`](Self::gd)), scattered into `gmat`, `gvec`.
     fn form_g(&mut self) {
         let (m, nv) = (self.m, self.indep.len());
+        let st = nv + 1;
+        let a = self.a.as_slice();
+        for (r, row) in self.gd.chunks_exact_mut(st).enumerate() {
+            for (x, &col) in row.iter_mut().zip(&self.indep) {
+                *x = -a[col * m + r];
+            }
+            row[nv] = self.b[r];
+        }
+        Self::solve_block(&self.lu, &self.piv, &mut self.gd);
         self.gmat.fill(0.0);
         self.gvec.fill(0.0);
-        let mut y = [0.0f64; 64];
-        let big = m > y.len();
+        let nu = self.gmat.nrows();
+        let g = self.gmat.as_mut_slice();
         for (j, &col) in self.indep.iter().enumerate() {
-            self.gmat[(col, j)] = 1.0;
-            if m == 0 {
-                continue;
-            }
-            if big {
-                for r in 0..m {
-                    self.tmp[r] = -self.a[(r, col)];
-                }
-                Self::solve(&self.lu, &self.piv, &mut self.tmp.as_mut_slice()[..m]);
-                for (r, &d) in self.dep.iter().enumerate() {
-                    self.gmat[(d, j)] = self.tmp[r];
-                }
-            } else {
-                for (r, yr) in y.iter_mut().enumerate().take(m) {
-                    *yr = -self.a[(r, col)];
-                }
-                Self::solve(&self.lu, &self.piv, &mut y[..m]);
-                for (r, &d) in self.dep.iter().enumerate() {
-                    self.gmat[(d, j)] = y[r];
-                }
-            }
+            g[j * nu + col] = 1.0;
         }
-        let _ = nv;
-        if m > 0 {
-            for r in 0..m {
-                self.tmp[r] = self.b[r];
+        for (row, &d) in self.gd.chunks_exact(st).zip(&self.dep) {
+            for (j, &x) in row[..nv].iter().enumerate() {
+                g[j * nu + d] = x;
             }
-            Self::solve(&self.lu, &self.piv, &mut self.tmp.as_mut_slice()[..m]);
-            for (r, &d) in self.dep.iter().enumerate() {
-                self.gvec[d] = self.tmp[r];
-            }
+            self.gvec[d] = row[nv];
         }
     }
 }
@@ -456,16 +437,14 @@ pub fn velocities_from_pseudo(
     }
     red.quality = red.factor().ok_or(DynamicsError::SingularPartition)?;
     red.form_g();
-    for k in 0..red.u.len() {
-        red.u[k] = red.gvec[k];
+    let nv = red.indep.len();
+    for (&col, &vj) in red.indep.iter().zip(v) {
+        red.u[col] = vj;
     }
-    for (j, &col) in red.indep.iter().enumerate() {
-        red.u[col] = v[j];
-    }
-    for &d in &red.dep {
-        let mut s = red.gvec[d];
-        for (j, vj) in v.iter().enumerate() {
-            s += red.gmat[(d, j)] * vj;
+    for (row, &d) in red.gd.chunks_exact(nv + 1).zip(&red.dep) {
+        let mut s = row[nv];
+        for (g, vj) in row[..nv].iter().zip(v) {
+            s += g * vj;
         }
         red.u[d] = s;
     }
@@ -519,12 +498,11 @@ fn reduced_with_u(
         }
         let red = &mut ws.red;
         red.w.fill(0.0);
-        for r in 0..m {
-            red.tmp[r] = gamma[r];
-        }
-        Reduced::solve(&red.lu, &red.piv, &mut red.tmp.as_mut_slice()[..m]);
-        for (r, &d) in red.dep.iter().enumerate() {
-            red.w[d] = red.tmp[r];
+        let y = &mut red.tmp.as_mut_slice()[..m];
+        y.copy_from_slice(gamma.as_slice());
+        Reduced::solve_block(&red.lu, &red.piv, y);
+        for (&x, &d) in y.iter().zip(&red.dep) {
+            red.w[d] = x;
         }
         red.gamma = gamma;
     }
@@ -570,68 +548,84 @@ fn reduced_with_u(
         red.tmp[k] = tau_all[k] - ws.h[k];
     }
     red.tau = tau_all;
+    let nu = ws.mass.nrows();
     if m == 0 {
         ws.chol.copy_from(&ws.mass);
-        cholesky_in_place(&mut ws.chol).ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
+        cholesky_factor(ws.chol.as_mut_slice(), nu)
+            .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
         red.vdot.copy_from(&red.tmp);
-        cholesky_solve(&ws.chol, red.vdot.as_mut_slice());
+        cholesky_solve_packed(ws.chol.as_slice(), nu, red.vdot.as_mut_slice());
         red.udot.copy_from(&red.vdot);
         return Ok(());
     }
-    red.tmp.gemv(-1.0, &ws.mass, &red.w, 1.0);
+    // tmp -= M w; w is zero but on the dependent velocities.
+    let ms = ws.mass.as_slice();
+    for &d in &red.dep {
+        let wd = red.w[d];
+        for (x, mk) in red.tmp.iter_mut().zip(&ms[d * nu..d * nu + nu]) {
+            *x -= mk * wd;
+        }
+    }
     project(&ws.mass, red);
     red.vdot.copy_from(&red.fred);
-    let mut l = std::mem::replace(&mut red.mg, DMatrix::zeros(0, 0));
-    // Factor the reduced mass matrix in a copy (mred stays readable).
+    // Factor the reduced mass matrix in the leading nv * nv of `chol` (mred stays readable).
     let nv = red.mred.nrows();
-    let mut fac = std::mem::replace(&mut ws.chol, DMatrix::zeros(0, 0));
-    let ok = {
-        let mut f = fac.view_mut((0, 0), (nv, nv));
-        f.copy_from(&red.mred);
-        cholesky_in_place(&mut f).is_some()
-    };
-    if ok {
-        cholesky_solve(&fac.view((0, 0), (nv, nv)), red.vdot.as_mut_slice());
+    let fac = &mut ws.chol.as_mut_slice()[..nv * nv];
+    fac.copy_from_slice(red.mred.as_slice());
+    cholesky_factor(fac, nv).ok_or(DynamicsError::ReducedMassNotPositiveDefinite)?;
+    cholesky_solve_packed(fac, nv, red.vdot.as_mut_slice());
+    // udot = G vdot + w: unit rows of G for the independent velocities, w zero there.
+    for (&col, &x) in red.indep.iter().zip(red.vdot.iter()) {
+        red.udot[col] = x;
     }
-    ws.chol = fac;
-    std::mem::swap(&mut red.mg, &mut l);
-    if !ok {
-        return Err(DynamicsError::ReducedMassNotPositiveDefinite);
+    for (row, &d) in red.gd.chunks_exact(nv + 1).zip(&red.dep) {
+        let mut s = red.w[d];
+        for (g, x) in row[..nv].iter().zip(red.vdot.iter()) {
+            s += g * x;
+        }
+        red.udot[d] = s;
     }
-    red.udot.copy_from(&red.w);
-    red.udot.gemv(1.0, &red.gmat, &red.vdot, 1.0);
     Ok(())
 }
 
 /// $\tilde M = G^T M G$ (into `mred`, via `mg` = $M G$) and $\tilde F = G^T$ `tmp` (into
 /// `fred`), using the structure of $G$: its row of an independent velocity is a unit row,
-/// only the $m$ dependent rows are dense. Costs $O(n_u n_v (1 + m))$ instead of the dense
-/// $O(n_u^2 n_v)$, and allocates nothing (a dense `gemm` of this size packs through a heap
-/// buffer).
+/// only the $m$ dependent rows ([`Reduced::gd`]) are dense. Costs $O(n_u n_v (1 + m))$
+/// instead of the dense $O(n_u^2 n_v)$, on contiguous columns of $M$ and $M G$, and
+/// allocates nothing (a dense `gemm` of this size packs through a heap buffer).
 fn project(mass: &DMatrix<f64>, red: &mut Reduced) {
     let nu = mass.nrows();
-    let (g, mg) = (&red.gmat, &mut red.mg);
-    for (j, &cj) in red.indep.iter().enumerate() {
-        for i in 0..nu {
-            let mut s = mass[(i, cj)];
-            for &d in &red.dep {
-                s += mass[(i, d)] * g[(d, j)];
+    let nv = red.indep.len();
+    let st = nv + 1;
+    let (ms, gd) = (mass.as_slice(), &red.gd);
+    let mg = red.mg.as_mut_slice();
+    // Column j of M G: M's column of the independent velocity plus the dependent columns
+    // weighted by G's dependent rows.
+    for (out, &cj) in mg.chunks_exact_mut(nu).zip(&red.indep) {
+        out.copy_from_slice(&ms[cj * nu..cj * nu + nu]);
+    }
+    for (j, out) in mg.chunks_exact_mut(nu).enumerate() {
+        for (r, &d) in red.dep.iter().enumerate() {
+            let g = gd[r * st + j];
+            for (o, x) in out.iter_mut().zip(&ms[d * nu..d * nu + nu]) {
+                *o += x * g;
             }
-            mg[(i, j)] = s;
         }
     }
+    let mr = red.mred.as_mut_slice();
+    let tmp = red.tmp.as_slice();
     for (i, &ci) in red.indep.iter().enumerate() {
-        for j in 0..=i {
-            let mut s = mg[(ci, j)];
-            for &d in &red.dep {
-                s += g[(d, i)] * mg[(d, j)];
+        for (j, col) in mg.chunks_exact(nu).take(i + 1).enumerate() {
+            let mut s = col[ci];
+            for (r, &d) in red.dep.iter().enumerate() {
+                s += gd[r * st + i] * col[d];
             }
-            red.mred[(i, j)] = s;
-            red.mred[(j, i)] = s;
+            mr[j * nv + i] = s;
+            mr[i * nv + j] = s;
         }
-        let mut f = red.tmp[ci];
-        for &d in &red.dep {
-            f += g[(d, i)] * red.tmp[d];
+        let mut f = tmp[ci];
+        for (r, &d) in red.dep.iter().enumerate() {
+            f += gd[r * st + i] * tmp[d];
         }
         red.fred[i] = f;
     }
