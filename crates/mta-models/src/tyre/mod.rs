@@ -36,7 +36,7 @@ use appell::{BodyId, ForceElement, ForceFault, Model, Vec3, Workspace};
 
 pub use magic::MagicFormula;
 pub use rolling::RollingResistance;
-pub use skid::{SkidError, SkidPolynomial};
+pub use skid::{SkidError, SkidInverse, SkidPolynomial};
 
 use crate::terrain::HeightField;
 
@@ -149,6 +149,8 @@ pub struct Tyre {
     params: TyreParams,
     side_force: bool,
     terrain: Arc<dyn HeightField>,
+    /// The skid polynomial's inverse, prepared once (`Traction::Skid` only).
+    skid: Option<SkidInverse>,
 }
 
 impl Tyre {
@@ -172,6 +174,10 @@ impl Tyre {
             params,
             side_force,
             terrain,
+            skid: match params.traction {
+                Traction::Skid(s) => Some(SkidInverse::new(s)),
+                Traction::MagicFormula(_) => None,
+            },
         }
     }
     /// The parameters.
@@ -222,9 +228,10 @@ impl Tyre {
         if fz <= 0.0 {
             return state;
         }
-        let mut pk = match &p.traction {
-            Traction::Skid(s) => s.force(slip, fz),
-            Traction::MagicFormula(m) => m.force(slip, fz),
+        let mut pk = match (&p.traction, &self.skid) {
+            (_, Some(inverse)) => inverse.force(slip, fz),
+            (Traction::Skid(s), None) => s.force(slip, fz),
+            (Traction::MagicFormula(m), _) => m.force(slip, fz),
         };
         let mut fy = if self.side_force {
             -p.lateral.force(vy.atan2(vx.abs().max(p.slip_speed)), fz)

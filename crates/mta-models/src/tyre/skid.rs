@@ -145,6 +145,94 @@ impl SkidPolynomial {
     }
 }
 
+/// Number of intervals of the [`SkidInverse`] table.
+const INVERSE_INTERVALS: usize = 128;
+
+/// Relative step at which the Newton iteration of [`SkidInverse::invert`] stops.
+const INVERSE_TOLERANCE: f64 = 1e-12;
+
+/// The inverse $P(\delta)$ of a [`SkidPolynomial`] prepared once for many evaluations (a
+/// tyre's every right-hand side): the exact inverse at 129 equally spaced skids on
+/// $[0, \delta_{max}]$ with its slope $\mathrm dP/\mathrm d\delta = 1/\delta'(P)$, a cubic
+/// Hermite interpolant of them as the start, and Newton steps on $\delta(P) - \delta$ to
+/// $10^{-12}$ relative (one or two from that start). It returns what
+/// [`SkidPolynomial::invert`] returns (same tolerance), without that method's bracket search
+/// and iteration from scratch; if Newton does not settle in four steps (not seen for a
+/// monotone polynomial), it falls back to that method.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SkidInverse {
+    poly: SkidPolynomial,
+    /// $\delta_{max}/N$.
+    step: f64,
+    /// $(P_j, \Delta\delta\,\mathrm dP/\mathrm d\delta)$ at $\delta_j = j\,\Delta\delta$.
+    nodes: [[f64; 2]; INVERSE_INTERVALS + 1],
+}
+
+impl SkidInverse {
+    /// Prepares the inverse of `poly` (which should pass [`SkidPolynomial::check`]).
+    pub fn new(poly: SkidPolynomial) -> Self {
+        let step = poly.max_skid / INVERSE_INTERVALS as f64;
+        let mut nodes = [[0.0; 2]; INVERSE_INTERVALS + 1];
+        for (j, node) in nodes.iter_mut().enumerate() {
+            let p = poly.invert(j as f64 * step);
+            *node = [p, step / poly.slope(p)];
+        }
+        Self { poly, step, nodes }
+    }
+
+    /// The polynomial.
+    pub fn polynomial(&self) -> &SkidPolynomial {
+        &self.poly
+    }
+
+    /// The interpolated start for skid `delta` in $[0, \delta_{max}]$.
+    #[inline]
+    pub fn start(&self, delta: f64) -> f64 {
+        let u = (delta / self.step).clamp(0.0, INVERSE_INTERVALS as f64);
+        let i = (u as usize).min(INVERSE_INTERVALS - 1);
+        let t = u - i as f64;
+        let [p0, m0] = self.nodes[i];
+        let [p1, m1] = self.nodes[i + 1];
+        let d = p1 - p0;
+        p0 + t * (m0 + t * ((3.0 * d - 2.0 * m0 - m1) + t * (m0 + m1 - 2.0 * d)))
+    }
+
+    /// Inverse $P(\delta)$ for $0 \le \delta \le \delta_{max}$, to 1e-12 relative (0 for
+    /// $\delta \le 0$).
+    #[inline]
+    pub fn invert(&self, delta: f64) -> f64 {
+        if delta <= 0.0 {
+            return 0.0;
+        }
+        match self.newton(delta) {
+            Some((p, _)) => p,
+            None => self.poly.invert(delta),
+        }
+    }
+
+    /// Newton from [`start`](Self::start): the inverse and the number of steps taken, `None`
+    /// if four steps do not reach the tolerance.
+    #[inline]
+    fn newton(&self, delta: f64) -> Option<(f64, usize)> {
+        let mut p = self.start(delta);
+        for n in 1..=4 {
+            let step = (self.poly.skid(p) - delta) / self.poly.slope(p);
+            p -= step;
+            if step.abs() <= INVERSE_TOLERANCE * p.abs().max(1.0) {
+                return Some((p, n));
+            }
+        }
+        None
+    }
+
+    /// Traction force as [`SkidPolynomial::force`].
+    #[inline]
+    pub fn force(&self, kappa: f64, load: f64) -> f64 {
+        let d = kappa.abs().min(self.poly.max_skid);
+        kappa.signum() * self.invert(d) * load / self.poly.reference_load
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -159,6 +247,41 @@ mod tests {
         }
         assert!((s.skid(4000.0) - 0.0573).abs() < 1e-3);
         assert!(s.max_force() > 6000.0 && s.max_force() < 7000.0);
+    }
+
+    /// The prepared inverse agrees with the reference iteration to its tolerance and its
+    /// interpolated start is close enough that at most two Newton steps are needed.
+    #[test]
+    fn prepared_inverse_matches_the_reference_and_starts_close() {
+        let s = SkidPolynomial::default();
+        let inv = SkidInverse::new(s);
+        let mut worst_start: f64 = 0.0;
+        for k in 0..=3000 {
+            let d = s.max_skid * k as f64 / 3000.0;
+            let reference = s.invert(d);
+            let p = inv.invert(d);
+            assert!(
+                (p - reference).abs() <= 1e-11 * reference.max(1.0),
+                "delta {d}: {p} vs {reference}"
+            );
+            // Residual of the skid itself: the inverse is an inverse.
+            assert!((s.skid(p) - d).abs() <= 1e-13, "delta {d}");
+            worst_start = worst_start.max((inv.start(d) - reference).abs() / reference.max(1.0));
+        }
+        // From a start within 1e-6 relative, one Newton step of this smooth, monotone
+        // polynomial (|δ''/2δ'| < 3e-4 per newton) leaves < 1e-12 and the second confirms it.
+        assert!(worst_start < 1e-6, "start error {worst_start}");
+        // Steps per inversion; a fallback to the reference iteration counts as usize::MAX.
+        let steps = (0..=300)
+            .map(|k| {
+                inv.newton(s.max_skid * k as f64 / 300.0)
+                    .map_or(usize::MAX, |(_, n)| n)
+            })
+            .max();
+        assert_eq!(steps, Some(2));
+        assert_eq!(inv.force(0.3, 2e4), inv.force(0.15, 2e4));
+        assert_eq!(inv.force(-0.05, 2e4), -inv.force(0.05, 2e4));
+        assert_eq!(inv.invert(0.0), 0.0);
     }
 
     #[test]
