@@ -1,12 +1,15 @@
 //! Keeps the documentation honest: every relative link and image in `README.md`,
-//! `CONTRIBUTING.md` and `docs/*.md` points at a file or folder of the repository, and the
-//! per-crate copies of the KaTeX header are identical to `docs/katex-header.html`.
+//! `CONTRIBUTING.md` and `docs/*.md` points at a file or folder of the repository, every
+//! anchor (`#section`, alone or after a path to a Markdown file) at a heading of that
+//! document, and the per-crate copies of the KaTeX header and of the licence files are
+//! identical to the originals.
 //!
 //! Links are Markdown inline links `[text](target)` and images `![alt](target)` outside fenced
-//! code blocks and inline code. `http://`, `https://` and `mailto:` targets and pure anchors
-//! (`#section`) are skipped; an anchor or a title after a relative path is dropped before the
-//! path is checked.
+//! code blocks and inline code. `http://`, `https://` and `mailto:` targets are skipped; a
+//! title after a path is dropped. Anchors follow GitHub's rule for headings: lower case,
+//! spaces to `-`, punctuation other than `-` and `_` dropped, `-1`, `-2`, ... for repeats.
 
+use std::collections::HashSet;
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -87,45 +90,109 @@ fn link_targets(text: &str) -> Vec<(usize, String)> {
     targets
 }
 
-/// The path part of a link target, or `None` for external links and pure anchors.
-fn local_path(target: &str) -> Option<&str> {
+/// The path and the anchor of a link target, or `None` for external links. The path is empty
+/// for a pure anchor (`#section`).
+fn local_target(target: &str) -> Option<(&str, Option<&str>)> {
     let target = target.trim_start_matches('<');
     // `path "title"`: the path is the first word.
     let target = target.split_whitespace().next().unwrap_or("");
     let target = target.trim_end_matches('>');
     let lower = target.to_ascii_lowercase();
     if target.is_empty()
-        || target.starts_with('#')
         || lower.starts_with("http://")
         || lower.starts_with("https://")
         || lower.starts_with("mailto:")
     {
         return None;
     }
-    let path = target.split(['#', '?']).next().unwrap_or("");
-    (!path.is_empty()).then_some(path)
+    let (path, anchor) = match target.split_once('#') {
+        Some((p, a)) => (p, Some(a)),
+        None => (target, None),
+    };
+    Some((path.split('?').next().unwrap_or(""), anchor))
+}
+
+/// The path part of a link target, or `None` for external links and pure anchors.
+fn local_path(target: &str) -> Option<&str> {
+    local_target(target)
+        .map(|(p, _)| p)
+        .filter(|p| !p.is_empty())
+}
+
+/// The anchors GitHub gives the headings (`#` to `######` outside fenced code) of a Markdown
+/// text.
+fn heading_anchors(text: &str) -> HashSet<String> {
+    let mut anchors = HashSet::new();
+    let mut fence = false;
+    for line in text.lines() {
+        let trimmed = line.trim_start();
+        if trimmed.starts_with("```") || trimmed.starts_with("~~~") {
+            fence = !fence;
+            continue;
+        }
+        let hashes = trimmed.chars().take_while(|&c| c == '#').count();
+        if fence || !(1..=6).contains(&hashes) || !trimmed[hashes..].starts_with(' ') {
+            continue;
+        }
+        let slug: String = trimmed[hashes..]
+            .trim()
+            .to_lowercase()
+            .chars()
+            .filter_map(|c| match c {
+                ' ' => Some('-'),
+                '-' | '_' => Some(c),
+                c if c.is_alphanumeric() => Some(c),
+                _ => None,
+            })
+            .collect();
+        let mut anchor = slug.clone();
+        let mut n = 0;
+        while anchors.contains(&anchor) {
+            n += 1;
+            anchor = format!("{slug}-{n}");
+        }
+        anchors.insert(anchor);
+    }
+    anchors
 }
 
 fn check_document(doc: &Path, broken: &mut Vec<String>) -> usize {
     let text = fs::read_to_string(doc).unwrap_or_else(|e| panic!("{}: {e}", doc.display()));
     let dir = doc.parent().expect("a file has a folder");
+    let name = doc
+        .strip_prefix(root())
+        .unwrap_or(doc)
+        .display()
+        .to_string();
     let mut checked = 0;
     for (line, target) in link_targets(&text) {
-        let Some(path) = local_path(&target) else {
+        let Some((path, anchor)) = local_target(&target) else {
             continue;
         };
         checked += 1;
-        let resolved = if let Some(abs) = path.strip_prefix('/') {
+        let resolved = if path.is_empty() {
+            doc.to_path_buf()
+        } else if let Some(abs) = path.strip_prefix('/') {
             root().join(abs)
         } else {
             dir.join(path)
         };
         if !resolved.exists() {
             broken.push(format!(
-                "{}:{line}: `{target}` ({} does not exist)",
-                doc.strip_prefix(root()).unwrap_or(doc).display(),
+                "{name}:{line}: `{target}` ({} does not exist)",
                 resolved.display()
             ));
+            continue;
+        }
+        let Some(anchor) = anchor else { continue };
+        if resolved.extension().is_some_and(|e| e == "md") {
+            let linked = fs::read_to_string(&resolved).expect("a readable Markdown file");
+            if !heading_anchors(&linked).contains(anchor) {
+                broken.push(format!(
+                    "{name}:{line}: `{target}` (no heading of {} has the anchor #{anchor})",
+                    resolved.display()
+                ));
+            }
         }
     }
     checked
@@ -160,6 +227,21 @@ fn katex_header_copies_are_identical() {
     }
 }
 
+/// Each published crate carries the licence texts (cargo packages only files inside a crate).
+#[test]
+fn licence_copies_are_identical() {
+    let root = root();
+    for licence in ["LICENSE-MIT", "LICENSE-APACHE"] {
+        let original = fs::read_to_string(root.join(licence)).expect("a licence at the root");
+        for krate in ["crates/appell", "crates/mta-models"] {
+            let copy = format!("{krate}/{licence}");
+            let text =
+                fs::read_to_string(root.join(&copy)).unwrap_or_else(|e| panic!("{copy}: {e}"));
+            assert_eq!(text, original, "{copy} differs from {licence}");
+        }
+    }
+}
+
 #[test]
 fn the_link_parser_finds_what_it_should() {
     let text = "see [a](docs/a.md#x) and ![img](pic.png \"t\"), [web](https://x.y), [s](#top)\n\
@@ -177,4 +259,24 @@ fn the_link_parser_finds_what_it_should() {
     );
     let local: Vec<&str> = targets.iter().filter_map(|t| local_path(t)).collect();
     assert_eq!(local, ["docs/a.md", "pic.png", "b(1).md"]);
+    assert_eq!(local_target("#top"), Some(("", Some("top"))));
+    assert_eq!(local_target("a.md#x \"t\""), Some(("a.md", Some("x"))));
+    assert_eq!(local_target("https://x.y#z"), None);
+}
+
+#[test]
+fn heading_anchors_follow_github() {
+    let text = "# mta — dynamics\n## 5. Worked example: the `Chaplygin` sleigh\n\
+                ```\n# not a heading\n```\n### Tests\n### Tests\n#nospace\n";
+    let mut anchors: Vec<String> = heading_anchors(text).into_iter().collect();
+    anchors.sort();
+    assert_eq!(
+        anchors,
+        [
+            "5-worked-example-the-chaplygin-sleigh",
+            "mta--dynamics",
+            "tests",
+            "tests-1"
+        ]
+    );
 }
