@@ -21,11 +21,13 @@ use std::sync::Arc;
 
 use appell::{
     BodyId, DrivenJoint, Inertia, JointKind, JointSpringDamper, Model, ModelBuilder, ModelError,
-    PointVelocity, State, TimeFunction, Transform, Vec3, WORLD,
+    Plane, PointVelocity, RollingContact, State, TimeFunction, Transform, Vec3, WORLD,
 };
 
-use crate::drive::SpeedGovernor;
-use crate::params::{BodyParams, LateralModel, SowerParams, TractorParams, WheelParams};
+use crate::drive::{DrivelineLock, SpeedGovernor};
+use crate::params::{
+    BodyParams, Driveline, LateralModel, SowerParams, TractorParams, WheelParams, WheelSpin,
+};
 use crate::soil::OpenerSoil;
 use crate::terrain::HeightField;
 use crate::tyre::Tyre;
@@ -67,6 +69,8 @@ pub struct Assembly {
     pub sower: Option<BodyId>,
     /// Wheel bodies in tyre order.
     pub wheels: Vec<BodyId>,
+    /// The terrain the tyres and openers sample.
+    pub terrain: Arc<dyn HeightField>,
 }
 
 fn body_inertia(b: &BodyParams, origin: [f64; 2]) -> Inertia {
@@ -245,6 +249,21 @@ impl Assembly {
                 &s.wheel,
                 &s.tyre,
             );
+            if s.wheel_spin == WheelSpin::Rolling {
+                for w in SOWER_WHEELS {
+                    b.constraint(
+                        RollingContact::new(
+                            format!("rolling_{w}"),
+                            w,
+                            Vec3::zeros(),
+                            Vec3::y(),
+                            s.axle_height,
+                            Plane::horizontal(0.0),
+                        )
+                        .longitudinal_only(),
+                    );
+                }
+            }
             if !side_force {
                 b.constraint(PointVelocity::no_side_slip(
                     "sower_axle",
@@ -279,15 +298,23 @@ impl Assembly {
         } else {
             (rr * (t.total_mass() + sower_mass) * g + draft) * config.speed.signum()
         };
+        let driven: Vec<String> = TRACTOR_WHEELS.iter().map(|w| format!("spin_{w}")).collect();
+        let lock = match t.driveline {
+            Driveline::Rigid => {
+                b.constraint(DrivelineLock::new("driveline", driven.clone()));
+                0.0
+            }
+            Driveline::Coupled => t.driveline_lock,
+        };
         let governor = SpeedGovernor::new(
             "governor",
             "front",
-            TRACTOR_WHEELS.iter().map(|w| format!("spin_{w}")).collect(),
+            driven,
             config.speed,
             t.governor_gain,
             need * t.axle_height,
             t.max_wheel_torque,
-            t.driveline_lock,
+            lock,
         );
         b.force(governor.clone());
         let model = b.build()?;
@@ -324,15 +351,82 @@ impl Assembly {
             governor,
             config: config.clone(),
             model,
+            terrain,
         })
     }
 
-    /// The initial state: the design geometry standing on the terrain under the tractor
-    /// (height of the ground averaged under the four tractor wheels added to every $z$), at
-    /// the articulation angle, moving forward at the working speed with the wheels spinning at
-    /// $v / r$ (design radius). The pseudo-velocities follow the model's partition at this
-    /// configuration.
+    /// The initial state of a run: the machine at rest in static equilibrium on `terrain`
+    /// where it stands (height, roll and pitch of the front half-frame, the oscillation pin,
+    /// the sower's roll and pitch on the hitch; see [`Assembly::settle`]), then set moving
+    /// forward at the working speed with each wheel spinning at $v / r_d$ for its static
+    /// dynamic radius (no slip). Starting from equilibrium instead of the design geometry
+    /// avoids a drop onto the tyres at $t = 0$, so that the transient the run's `settle` window
+    /// discards is only the slip and governor building up. If the equilibrium solve fails
+    /// (e.g. a parameter set with no equilibrium), the design geometry of
+    /// [`Assembly::design_state`] is returned, as before.
     pub fn initial_state(&self, terrain: &dyn HeightField) -> Result<State, appell::DynamicsError> {
+        let design = self.design_state(terrain)?;
+        let Ok(q) = self.settle(&design.q) else {
+            return Ok(design);
+        };
+        let model = &self.model;
+        let mut u = vec![0.0; model.nu()];
+        let mut ws = appell::Workspace::new(model);
+        appell::kinematics::update_kinematics(model, &mut ws, &q, &u)?;
+        let v = self.config.speed;
+        u[model.u_index("front.vx").expect("velocity")] = v;
+        let rolling = self
+            .config
+            .sower
+            .as_ref()
+            .filter(|s| s.wheel_spin == WheelSpin::Rolling)
+            .map(|s| s.axle_height);
+        let names = TRACTOR_WHEELS.iter().chain(SOWER_WHEELS.iter());
+        for (i, (tyre, name)) in self.tyres.iter().zip(names).enumerate() {
+            // A rolling sower wheel spins at its constraint's radius, a free one at r_d.
+            let r = match rolling {
+                Some(r) if i >= TRACTOR_WHEELS.len() => r,
+                _ => tyre.state(&ws, &u).rd,
+            };
+            let k = model.u_index(&format!("spin_{name}")).expect("velocity");
+            u[k] = if r > 0.0 { v / r } else { 0.0 };
+        }
+        appell::reduced::choose_partition(model, &mut ws, 0.0, &q)?;
+        let mut vv = vec![0.0; model.nv()];
+        appell::reduced::pseudo_from_velocities(&ws, &u, &mut vv);
+        Ok(State { t: 0.0, q, v: vv })
+    }
+
+    /// Static equilibrium at rest, starting from the coordinates `q0`: the same machine built
+    /// with the working speed 0 (governor target and feed-forward 0, no draft) on the same
+    /// terrain, solved by [`crate::modes::equilibrium`] for the coordinates that have a
+    /// stiffness at rest (front height, roll, pitch, the oscillation pin and the hitch's roll
+    /// and pitch). Horizontal position, heading, ψ and the hitch yaw stay as in `q0`.
+    pub fn settle(&self, q0: &[f64]) -> Result<Vec<f64>, crate::modes::ModesError> {
+        let mut config = self.config.clone();
+        config.speed = 0.0;
+        let rest = Assembly::build(&config, Arc::clone(&self.terrain))?;
+        let (q, _) = crate::modes::equilibrium(&rest.model, q0, &self.stiff_coordinates())?;
+        Ok(q)
+    }
+
+    /// The coordinates with a stiffness at rest, as [`Assembly::settle`] solves for them. The
+    /// hitch yaw has none (the sower axle's no-side-slip condition lets it turn only while
+    /// rolling): it stays at its symmetric value 0, like $X$, $Y$ and the heading.
+    pub fn stiff_coordinates(&self) -> Vec<&'static str> {
+        let mut stiff = vec!["front.z", "front.roll", "front.pitch", "oscillation"];
+        if self.config.sower.is_some() {
+            stiff.extend(["hitch.roll", "hitch.pitch"]);
+        }
+        stiff
+    }
+
+    /// The design geometry standing on the terrain under the tractor (height of the ground
+    /// averaged under the four tractor wheels added to every $z$), at the articulation angle,
+    /// moving forward at the working speed with the wheels spinning at $v / r$ (design axle
+    /// height). The pseudo-velocities follow the model's partition at this configuration.
+    /// The start of the equilibrium solve of [`Assembly::initial_state`].
+    pub fn design_state(&self, terrain: &dyn HeightField) -> Result<State, appell::DynamicsError> {
         let t = &self.config.tractor;
         let model = &self.model;
         let half = t.track / 2.0;

@@ -77,18 +77,7 @@ impl ForceElement for SpeedGovernor {
     }
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
         self.reference_id = Some(resolve_body(model, &self.reference)?);
-        self.columns.clear();
-        for j in &self.joints {
-            let joint =
-                model
-                    .joint(j)
-                    .filter(|jt| jt.nu() == 1)
-                    .ok_or_else(|| UnknownReference {
-                        kind: appell::ElementKind::Joint,
-                        name: j.clone(),
-                    })?;
-            self.columns.push(joint.u_index);
-        }
+        self.columns = spin_columns(model, &self.joints)?;
         Ok(())
     }
     fn apply(
@@ -111,4 +100,76 @@ impl ForceElement for SpeedGovernor {
         }
         Ok(())
     }
+}
+
+/// A rigid (locked) driveline: the driven wheels' spin rates relative to their carriers are
+/// equal, $u_k - u_1 = 0$ for $k = 2 \dots n$ ($n - 1$ rows, $b = 0$, $\gamma = 0$).
+///
+/// The limit $K_{lock} \to \infty$ of the coupling in [`SpeedGovernor`]: a locked 4WD
+/// driveline without axle or centre differentials. As a constraint it has no stiffness, where
+/// a large coupling gain adds a fast mode $\lambda \approx -K_{lock}/J_k$ that limits an
+/// explicit integrator's step.
+#[derive(Clone, Debug)]
+pub struct DrivelineLock {
+    name: String,
+    joints: Vec<String>,
+    columns: Vec<usize>,
+}
+
+impl DrivelineLock {
+    /// Locks the one-degree-of-freedom spin joints `joints` (at least two) together.
+    pub fn new(name: impl Into<String>, joints: Vec<String>) -> Self {
+        Self {
+            name: name.into(),
+            joints,
+            columns: Vec::new(),
+        }
+    }
+}
+
+impl appell::Constraint for DrivelineLock {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn dim(&self) -> usize {
+        self.joints.len().saturating_sub(1)
+    }
+    fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
+        self.columns = spin_columns(model, &self.joints)?;
+        Ok(())
+    }
+    fn rows(
+        &self,
+        _model: &Model,
+        _ws: &Workspace,
+        _t: f64,
+        mut a: nalgebra::DMatrixViewMut<'_, f64>,
+        b: &mut [f64],
+    ) {
+        for (r, &c) in self.columns.iter().skip(1).enumerate() {
+            a[(r, self.columns[0])] = -1.0;
+            a[(r, c)] = 1.0;
+            b[r] = 0.0;
+        }
+    }
+    fn gamma(&self, _model: &Model, _ws: &Workspace, _t: f64, _u: &[f64], gamma: &mut [f64]) {
+        gamma.fill(0.0);
+    }
+}
+
+/// Velocity columns of the one-degree-of-freedom joints `joints`.
+fn spin_columns(model: &Model, joints: &[String]) -> Result<Vec<usize>, UnknownReference> {
+    joints
+        .iter()
+        .map(|j| {
+            model
+                .joint(j)
+                .filter(|jt| jt.nu() == 1)
+                .map(|jt| jt.u_index)
+                .ok_or_else(|| UnknownReference {
+                    kind: appell::ElementKind::Joint,
+                    name: j.clone(),
+                })
+        })
+        .collect()
 }

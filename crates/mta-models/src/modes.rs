@@ -405,14 +405,8 @@ pub fn assembly_modes(config: &AssemblyConfig) -> Result<(ModalAnalysis, bool), 
     }
     let flat = Flat::new(0.0);
     let assembly = Assembly::build(&config, Arc::new(flat))?;
-    let state = assembly.initial_state(&flat)?;
-    // The hitch yaw has no stiffness at rest (the sower axle's no-side-slip condition only
-    // lets it turn while rolling): it stays at its symmetric value 0, like x, y and yaw.
-    let mut stiff = vec!["front.z", "front.roll", "front.pitch", "oscillation"];
-    if config.sower.is_some() {
-        stiff.extend(["hitch.roll", "hitch.pitch"]);
-    }
-    let mut analysis = modes(&assembly.model, &state.q, &stiff)?;
+    let state = assembly.design_state(&flat)?;
+    let mut analysis = modes(&assembly.model, &state.q, &assembly.stiff_coordinates())?;
     for m in &mut analysis.modes {
         for (n, _) in &mut m.shape {
             *n = coordinate_label(n);

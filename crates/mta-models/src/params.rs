@@ -46,6 +46,33 @@ pub enum LateralModel {
     MagicFormula,
 }
 
+/// How the driven wheels' spin rates are tied together.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Driveline {
+    /// Locked 4WD driveline: equal relative spin rates of the four wheels, as a velocity
+    /// constraint ([`crate::drive::DrivelineLock`]).
+    #[default]
+    Rigid,
+    /// Each wheel free on its spin joint, pulled towards the mean spin rate by the torque
+    /// coupling `driveline_lock` of the speed governor.
+    Coupled,
+}
+
+/// How the spin of the sower's (towed, undriven) support wheels is modelled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum WheelSpin {
+    /// Rolling without longitudinal slip at the design rolling radius `axle_height`
+    /// (the paper's eq. (1), no-skid rolling), as a velocity constraint: the spin follows
+    /// the wheel's forward speed and the rolling resistance reaches the frame through it.
+    #[default]
+    Rolling,
+    /// Spin dynamics (5) with the tyre's longitudinal force law; its slip mode
+    /// ($\lambda \approx -C_\kappa r^2/(J_k v)$) is stiff for light wheels.
+    Dynamic,
+}
+
 /// The articulated tractor.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -83,6 +110,9 @@ pub struct TractorParams {
     /// Coupling of the driven wheels' spin rates through the driveline, N m s/rad: a wheel
     /// spinning faster than the mean gets less torque (a locked 4WD driveline's effect).
     pub driveline_lock: f64,
+    /// Driveline model: `rigid` (locked, a constraint) or `coupled` (torque coupling
+    /// `driveline_lock`).
+    pub driveline: Driveline,
     /// Hitch point $D_{hr}$ on the rear half-frame $(x, z)$, design frame, m.
     pub hitch: [f64; 2],
 }
@@ -113,6 +143,8 @@ pub struct SowerParams {
     pub opener_groups: u32,
     /// Soil reaction.
     pub soil: SoilParams,
+    /// Spin model of the support wheels: `rolling` (no slip) or `dynamic`.
+    pub wheel_spin: WheelSpin,
 }
 
 /// Source of one preset value.
@@ -181,6 +213,14 @@ pub const PROVENANCE: &[Provenance] = &[
     Provenance {
         key: "tractor.governor_gain",
         source: "estimate: speed error below 1 % at 2.8 m/s",
+    },
+    Provenance {
+        key: "tractor.driveline (rigid)",
+        source: "estimate: 4WD with locked axles and no centre differential, as articulated tractors of the T-150K/KhTZ family drive both axles through one shaft",
+    },
+    Provenance {
+        key: "sower.wheel_spin (rolling)",
+        source: "paper eq. (1), no-skid rolling, for the towed support wheels",
     },
     Provenance {
         key: "sower.frame.mass (2500 kg)",
@@ -253,6 +293,7 @@ impl TractorParams {
             governor_gain: 4.0e4,
             max_wheel_torque: 2.0e4,
             driveline_lock: 3.0e4,
+            driveline: Driveline::Rigid,
             hitch: [-3.0, 0.55],
         }
     }
@@ -304,6 +345,7 @@ impl SowerParams {
                 draft_speed: 0.2,
                 footprint: 1.0,
             },
+            wheel_spin: WheelSpin::Rolling,
         }
     }
 }

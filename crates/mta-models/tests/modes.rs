@@ -167,7 +167,14 @@ fn free_motion(
     };
     let options = SimOptions {
         method: Method::Dop853,
-        settings: Settings::default().rtol(1e-9).atol(1e-11).max_step(0.01),
+        // At rest the wheels' slip modes are stiff (real eigenvalues near -2.4e4 1/s): DOP853
+        // runs at its stability boundary, which the stiffness test would report. The decay
+        // is still resolved to the tolerance, so the test stays off here.
+        settings: Settings::default()
+            .rtol(1e-9)
+            .atol(1e-11)
+            .max_step(0.01)
+            .stiff_detection(None),
         sample_rate: Some(rate),
         switch_partitions: true,
     };
@@ -231,17 +238,28 @@ fn tractor_roll_mode_matches_a_free_decay() {
     assert!((decay.damping_ratio - roll.damping_ratio).abs() < 0.01);
 }
 
-/// The mode whose largest non-spin component is `name`.
+/// The mode in which `name` has the largest share: its component over the mode's largest
+/// non-spin component (the roll mode's sway equals its roll when the centre of mass is 1 m
+/// above the ground line, so "largest component" alone is a tie).
 fn mode_of<'a>(r: &'a mta_models::modes::ModalAnalysis, name: &str) -> &'a Mode {
+    let share = |m: &Mode| {
+        let top = m
+            .shape
+            .iter()
+            .filter(|(n, _)| !n.starts_with("spin_"))
+            .map(|(_, v)| v.abs())
+            .fold(0.0, f64::max);
+        let own = m
+            .shape
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(0.0, |(_, v)| v.abs());
+        if top > 0.0 { own / top } else { 0.0 }
+    };
     r.modes
         .iter()
-        .find(|m| {
-            m.shape
-                .iter()
-                .filter(|(n, _)| !n.starts_with("spin_"))
-                .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
-                .is_some_and(|(n, _)| n == name)
-        })
+        .filter(|m| share(m) > 0.999)
+        .max_by(|a, b| share(a).total_cmp(&share(b)))
         .unwrap_or_else(|| panic!("no {name} mode in {:?}", r.modes))
 }
 
