@@ -646,6 +646,28 @@ const CASES: &[Case] = &[
         ],
         needles: &["--rate", "run.sample_rate"],
     },
+    // File names with a line break: quoted with the break escaped, still one line.
+    // A missing URDF (the tool's own I/O error).
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &["simulate", "{D}/bad\nname.urdf", "--t-end", "1"],
+        needles: &["{D}/bad\\nname.urdf"],
+    },
+    // A malformed sweep file (the sweep's error).
+    Case {
+        kind: "cli",
+        files: &[("sw\neep.toml", Text("base = 3\n"))],
+        args: &["sweep", "{D}/sw\neep.toml", "--out", "{D}/o"],
+        needles: &["{D}/sw\\neep.toml", "base"],
+    },
+    // A missing scenario (the models crate's error, escaped by the tool).
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &["modes", "{D}/sc\r\nen.toml"],
+        needles: &["{D}/sc\\r\\nen.toml"],
+    },
     // A reproduction too short to settle.
     Case {
         kind: "cli",
