@@ -49,7 +49,7 @@ pub(crate) struct Reduced {
     pub cols: Vec<usize>,
     pub gmat: DMatrix<f64>,
     pub gvec: DVector<f64>,
-    /// $[-A_d^{-1} A_i \;\; A_d^{-1} b]$ row-major ($m \times (n_v + 1)$): row $r$ holds the
+    /// $[-A_d^{-1} A_i \\;\\; A_d^{-1} b]$ row-major ($m \times (n_v + 1)$): row $r$ holds the
     /// dependent velocity `dep[r]`'s row of $G$, then its entry of $g$.
     pub gd: Vec<f64>,
     pub w: DVector<f64>,

@@ -4,7 +4,7 @@
 //! section IV.2 ("Automatic Stiffness Detection"), as used in their codes DOPRI5 and DOP853
 //! (HNW I, section II.10): two stages evaluated at the same time $t + h$, at arguments
 //! $\hat y$ and $y_1$, give an estimate of the dominant eigenvalue of the Jacobian,
-//! $$h\lambda \approx |h|\,\frac{\|f(t+h, y_1) - f(t+h, \hat y)\|}{\|y_1 - \hat y\|}.$$
+//! $$h\lambda \approx |h|\\,\frac{\\|f(t+h, y_1) - f(t+h, \hat y)\\|}{\\|y_1 - \hat y\\|}.$$
 //! A step is *stiff* when this exceeds the method's stability boundary on the negative
 //! real axis (3.25 for DOPRI5, 6.1 for DOP853): the step size is then limited by stability,
 //! not accuracy. The problem is declared stiff after a given number of stiff accepted steps
@@ -12,11 +12,11 @@
 //!
 //! The counts and thresholds are HNW's. Two deliberate differences from their codes:
 //! * the norm is the error-control norm, weighted by
-//!   $1/\mathrm{sc}_i = 1/(\mathrm{atol}_i + \mathrm{rtol}_i \max(|y_{0,i}|, |y_{1,i}|))$,
+//!   $1/\mathrm{sc}_i = 1/(\mathrm{atol}\_i + \mathrm{rtol}\_i \max(|y\_{0,i}|, |y\_{1,i}|))$,
 //!   instead of the plain Euclidean one. The ratio then does not depend on the units of
 //!   the components: with the Euclidean norm, $\ddot x = -2500 x$ (eigenvalues $\pm 50i$,
 //!   not stiff) at tolerance $10^{-3}$ gave $h\lambda \approx 18$ with DOP853 because
-//!   $\|J d\| / \|d\|$ reaches $2500$ along $x$; the weighted estimate is $h \cdot 50$;
+//!   $\\|J d\\| / \\|d\\|$ reaches $2500$ along $x$; the weighted estimate is $h \cdot 50$;
 //! * every accepted step is tested (their codes test only from step
 //!   $j \cdot \mathrm{NSTIFF}$, default 1000, on), at a cost of about $8n$ flops against
 //!   the six or more right-hand-side evaluations of a step.

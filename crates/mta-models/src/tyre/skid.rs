@@ -153,7 +153,7 @@ const INVERSE_TOLERANCE: f64 = 1e-12;
 
 /// The inverse $P(\delta)$ of a [`SkidPolynomial`] prepared once for many evaluations (a
 /// tyre's every right-hand side): the exact inverse at 129 equally spaced skids on
-/// $[0, \delta_{max}]$ with its slope $\mathrm dP/\mathrm d\delta = 1/\delta'(P)$, a cubic
+/// $[0, \delta_{max}]$ with its slope $\mathrm dP/\mathrm d\delta = 1/\delta^\prime(P)$, a cubic
 /// Hermite interpolant of them as the start, and Newton steps on $\delta(P) - \delta$ to
 /// $10^{-12}$ relative (one or two from that start). It returns what
 /// [`SkidPolynomial::invert`] returns (same tolerance), without that method's bracket search
@@ -164,7 +164,7 @@ pub struct SkidInverse {
     poly: SkidPolynomial,
     /// $\delta_{max}/N$.
     step: f64,
-    /// $(P_j, \Delta\delta\,\mathrm dP/\mathrm d\delta)$ at $\delta_j = j\,\Delta\delta$.
+    /// $(P_j, \Delta\delta\\,\mathrm dP/\mathrm d\delta)$ at $\delta_j = j\\,\Delta\delta$.
     nodes: [[f64; 2]; INVERSE_INTERVALS + 1],
 }
 
