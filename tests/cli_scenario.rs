@@ -422,8 +422,10 @@ fn docs_list_every_key_with_its_default() {
     }
 }
 
-/// A run that fails (here: fixed-step RK4 with a step of 0.1 s, unstable on the tyres'
-/// 42 rad/s wheel-hop mode) exits 2 with one line, keeps the rows computed so far complete,
+/// A run that fails (here: fixed-step RK4 with a step of 0.2 s, a tenth of the 2 s sample
+/// interval: $h\omega$ = 2.9 to 3.9 is beyond RK4's stability limit of about 2.8 on the imaginary
+/// axis for the modes of 2.3-3.1 Hz, 14-19.5 rad/s, that `mta modes` gives for this
+/// scenario; at 0.1 s it is stable) exits 2 with one line, keeps the rows computed so far complete,
 /// and writes no summary.
 #[test]
 fn a_failing_run_keeps_its_rows_and_writes_no_summary() {
@@ -439,9 +441,9 @@ fn a_failing_run_keeps_its_rows_and_writes_no_summary() {
         "--set",
         "run.method=rk4",
         "--set",
-        "run.sample_rate=1",
+        "run.sample_rate=0.5",
         "--set",
-        "run.max_step=0.1",
+        "run.max_step=0.2",
         "--set",
         "run.duration=30",
     ]);
@@ -452,7 +454,8 @@ fn a_failing_run_keeps_its_rows_and_writes_no_summary() {
     assert!(err.contains("tractor-seedbed.toml"), "{err}");
     let (head, rows) = header(&out);
     assert_eq!(head[0], "t");
-    assert!(!rows.is_empty() && rows.len() < 31, "{}", rows.len());
+    // 16 rows (t = 0, 2, ..., 30 s) if the run had finished.
+    assert!(!rows.is_empty() && rows.len() < 16, "{}", rows.len());
     assert!(rows.iter().all(|r| r.len() == head.len()));
     assert!(!out.join("summary.json").exists());
     assert!(!out.join("summary.json.tmp").exists());
