@@ -4,6 +4,7 @@ use super::error::{finite, positive};
 use super::{
     Flat, HeightField, Iso8608Class, Iso8608Spec, PaperField, TerrainError, TwoTrackSamples,
 };
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 /// Default track width of the two-track fields, metres: the KhTZ-242K class
@@ -152,14 +153,43 @@ impl TerrainConfig {
     /// # Errors
     /// As [`build`](Self::build).
     pub fn build_relative_to(&self, base: &Path) -> Result<Box<dyn HeightField>, TerrainError> {
+        self.build_with(base, None)
+    }
+
+    /// Builds the height field for a run whose wheels and working bodies stay at $x$ in
+    /// `x` (metres): the paper's harmonic fields are tabulated there
+    /// ([`PaperField::two_track_tabulated`]: heights within 1 nm, slopes within 1e-6 of
+    /// the exact field, the exact field outside), the other kinds are built as by
+    /// [`build_relative_to`](Self::build_relative_to) (their profiles are already cheap
+    /// tables or constants).
+    ///
+    /// # Errors
+    /// As [`build`](Self::build), and [`TerrainError::InvalidParameter`] (fields `start`,
+    /// `end`) for a range that is not finite and increasing.
+    pub fn build_for(
+        &self,
+        base: &Path,
+        x: Range<f64>,
+    ) -> Result<Box<dyn HeightField>, TerrainError> {
+        self.build_with(base, Some(x))
+    }
+
+    fn build_with(
+        &self,
+        base: &Path,
+        x: Option<Range<f64>>,
+    ) -> Result<Box<dyn HeightField>, TerrainError> {
+        let paper = |field: PaperField, track: f64| -> Result<Box<dyn HeightField>, _> {
+            let track = positive("track", track)?;
+            Ok(match &x {
+                Some(x) => Box::new(field.two_track_tabulated(track, x.clone())?),
+                None => Box::new(field.two_track(track)?),
+            })
+        };
         Ok(match self {
             Self::Flat { height } => Box::new(Flat::new(finite("height", *height)?)),
-            Self::PaperSeedbed { track } => {
-                Box::new(PaperField::Seedbed.two_track(positive("track", *track)?)?)
-            }
-            Self::PaperPloughed { track } => {
-                Box::new(PaperField::Ploughed.two_track(positive("track", *track)?)?)
-            }
+            Self::PaperSeedbed { track } => paper(PaperField::Seedbed, *track)?,
+            Self::PaperPloughed { track } => paper(PaperField::Ploughed, *track)?,
             Self::Iso8608 {
                 class,
                 seed,

@@ -140,6 +140,17 @@ impl HarmonicProfile {
         }
     }
 
+    /// A bound on the $m$-th derivative of the profile,
+    /// $\max_s |h^{(m)}(s)| \le \sum_k |A_k| (2\pi n_k)^m$ (for $m \ge 1$; the sum
+    /// without the offset for $m = 0$): the constant of the interpolation error bounds of
+    /// [`TabulatedProfile`](super::TabulatedProfile).
+    pub fn derivative_bound(&self, order: i32) -> f64 {
+        self.harmonics
+            .iter()
+            .map(|hk| hk.amplitude.abs() * (TAU * hk.wavenumber).powi(order))
+            .sum()
+    }
+
     /// Variance of the oscillating part over a common period,
     /// $\sum_k A_k^2/2$ (harmonics with $n_k > 0$ and distinct frequencies).
     pub fn variance(&self) -> f64 {
@@ -169,5 +180,19 @@ impl LongitudinalProfile for HarmonicProfile {
                 hk.amplitude * k * (k * s + hk.phase).cos()
             })
             .sum()
+    }
+
+    /// One `sin_cos` per harmonic instead of a `sin` for the height and a `cos` for the
+    /// slope; the same arguments as [`h`](Self::h) and [`slope`](Self::slope), so the results
+    /// agree with them to rounding.
+    fn h_and_slope(&self, s: f64) -> (f64, f64) {
+        let (mut h, mut g) = (0.0, 0.0);
+        for hk in &self.harmonics {
+            let k = TAU * hk.wavenumber;
+            let (sin, cos) = (k * s + hk.phase).sin_cos();
+            h += hk.amplitude * sin;
+            g += hk.amplitude * k * cos;
+        }
+        (self.offset + h, g)
     }
 }

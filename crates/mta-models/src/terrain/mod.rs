@@ -14,7 +14,8 @@
 //! * Profiles: [`HarmonicProfile`] (sums of sines, the paper's eq. (20)
 //!   in space), [`SampledProfile`] (measured, linear interpolation, e.g. from
 //!   CSV via [`TwoTrackSamples`]), [`PeriodicSampledProfile`] (random
-//!   [`iso8608`] tracks).
+//!   [`iso8608`] tracks), [`TabulatedProfile`] (an expensive smooth profile sampled once
+//!   on a fine grid over the stretch a run covers, with a stated error bound).
 //! * [`PaperField`]: the paper's two fields (Sec. 5.1) with their
 //!   statistics.
 //! * [`TerrainConfig`]: a serde configuration naming the kind (`flat`,
@@ -80,6 +81,7 @@ pub mod paper_fields;
 mod profile;
 mod sampled;
 pub mod stats;
+mod tabulated;
 mod two_track;
 
 pub use config::{DEFAULT_TRACK, TerrainConfig};
@@ -93,4 +95,5 @@ pub use paper_fields::{FieldHarmonic, FieldStatistics, FieldTargets, PaperField}
 pub use profile::{ConstantProfile, LongitudinalProfile};
 pub use sampled::{PeriodicSampledProfile, SampledProfile};
 pub use stats::{Periodogram, ProfileStats};
+pub use tabulated::{MAX_TABLE_NODES, TabulatedProfile};
 pub use two_track::TwoTrack;

@@ -86,8 +86,11 @@
 //! so the whole field repeats every 280 m (100 s at 2.8 m/s); its
 //! statistics over a full period are also within 5 % (tested).
 
-use super::{HarmonicProfile, ProfileStats, TerrainError, TimeHarmonic, TwoTrack, stats};
+use super::{
+    HarmonicProfile, ProfileStats, TabulatedProfile, TerrainError, TimeHarmonic, TwoTrack, stats,
+};
 use std::f64::consts::{FRAC_PI_2, TAU};
+use std::ops::Range;
 
 /// Nominal working speed of the paper's experiments, m/s.
 pub const NOMINAL_SPEED: f64 = 2.8;
@@ -101,6 +104,14 @@ pub const PERIOD: f64 = 280.0;
 
 /// Distance at which every harmonic of a field has its crest, metres.
 pub const CREST_DISTANCE: f64 = 14.0;
+
+/// Height error allowed to [`PaperField::two_track_tabulated`], metres (1 nm: a tyre force
+/// error of 0.5 mN at 450 kN/m).
+pub const TABLE_HEIGHT_TOLERANCE: f64 = 1e-9;
+
+/// Slope error allowed to [`PaperField::two_track_tabulated`] (a tilt of the contact normal
+/// by 1 µrad).
+pub const TABLE_SLOPE_TOLERANCE: f64 = 1e-6;
 
 /// Samples per metre used by [`PaperField::statistics`].
 const SAMPLES_PER_METRE: f64 = 1000.0;
@@ -253,6 +264,42 @@ impl PaperField {
     /// [`TerrainError::InvalidParameter`] (field `track`).
     pub fn two_track(self, track: f64) -> Result<TwoTrack<HarmonicProfile>, TerrainError> {
         TwoTrack::new(self.left_profile(), self.right_profile(), track)
+    }
+
+    /// Node spacing of [`two_track_tabulated`](Self::two_track_tabulated): the largest
+    /// meeting [`TABLE_HEIGHT_TOLERANCE`] and [`TABLE_SLOPE_TOLERANCE`] by the bounds of
+    /// [`TabulatedProfile`] (about 1.15 mm on the seedbed, 1.7 mm after ploughing; the
+    /// slope bound decides).
+    pub fn table_spacing(self) -> f64 {
+        TabulatedProfile::<HarmonicProfile>::spacing_for(
+            self.left_profile().derivative_bound(4),
+            TABLE_HEIGHT_TOLERANCE,
+            TABLE_SLOPE_TOLERANCE,
+        )
+    }
+
+    /// The field of [`two_track`](Self::two_track) with both profiles tabulated
+    /// ([`TabulatedProfile`], spacing [`table_spacing`](Self::table_spacing)) for $x$ in
+    /// `x`, the stretch a run's wheels and openers cover: heights within
+    /// [`TABLE_HEIGHT_TOLERANCE`] and slopes within [`TABLE_SLOPE_TOLERANCE`] of the exact
+    /// field there, the exact field outside. A stretch of a [`PERIOD`] or more is
+    /// tabulated over one period instead, which then holds everywhere.
+    ///
+    /// # Errors
+    /// [`TerrainError::InvalidParameter`] for a bad `track` or a range that is not finite
+    /// and increasing (fields `track`, `start`, `end`).
+    pub fn two_track_tabulated(
+        self,
+        track: f64,
+        x: Range<f64>,
+    ) -> Result<TwoTrack<TabulatedProfile<HarmonicProfile>>, TerrainError> {
+        let exact = self.two_track(track)?;
+        let spacing = self.table_spacing();
+        if x.end - x.start >= PERIOD {
+            exact.tabulated_periodic(PERIOD, spacing)
+        } else {
+            exact.tabulated(x, spacing)
+        }
     }
 
     /// Statistics of both tracks over $s \in [0, 56)$ m ([`STATS_LENGTH`]),

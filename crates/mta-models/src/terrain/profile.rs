@@ -17,6 +17,13 @@ pub trait LongitudinalProfile: Send + Sync + std::fmt::Debug {
 
     /// Slope $\mathrm dh/\mathrm ds$ (dimensionless).
     fn slope(&self, s: f64) -> f64;
+
+    /// Height and slope together; implementations override it when the two share work
+    /// (one `sin_cos` per harmonic, one table lookup), since every wheel needs both.
+    #[inline]
+    fn h_and_slope(&self, s: f64) -> (f64, f64) {
+        (self.h(s), self.slope(s))
+    }
 }
 
 impl<T: LongitudinalProfile + ?Sized> LongitudinalProfile for Box<T> {
@@ -25,6 +32,9 @@ impl<T: LongitudinalProfile + ?Sized> LongitudinalProfile for Box<T> {
     }
     fn slope(&self, s: f64) -> f64 {
         (**self).slope(s)
+    }
+    fn h_and_slope(&self, s: f64) -> (f64, f64) {
+        (**self).h_and_slope(s)
     }
 }
 
@@ -35,6 +45,9 @@ impl<T: LongitudinalProfile + ?Sized> LongitudinalProfile for Arc<T> {
     fn slope(&self, s: f64) -> f64 {
         (**self).slope(s)
     }
+    fn h_and_slope(&self, s: f64) -> (f64, f64) {
+        (**self).h_and_slope(s)
+    }
 }
 
 impl<T: LongitudinalProfile + ?Sized> LongitudinalProfile for &T {
@@ -43,6 +56,9 @@ impl<T: LongitudinalProfile + ?Sized> LongitudinalProfile for &T {
     }
     fn slope(&self, s: f64) -> f64 {
         (**self).slope(s)
+    }
+    fn h_and_slope(&self, s: f64) -> (f64, f64) {
+        (**self).h_and_slope(s)
     }
 }
 

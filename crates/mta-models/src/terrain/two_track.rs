@@ -1,7 +1,8 @@
 //! Two-track ground built from a left and a right longitudinal profile.
 
 use super::error::{finite, positive};
-use super::{HeightField, LongitudinalProfile, TerrainError};
+use super::{HeightField, LongitudinalProfile, TabulatedProfile, TerrainError};
+use std::ops::Range;
 
 /// Ground made of two longitudinal profiles, $h_l(s)$ on the left track line
 /// $y = y_c + b/2$ and $h_r(s)$ on the right one $y = y_c - b/2$, with
@@ -98,6 +99,59 @@ impl<L: LongitudinalProfile, R: LongitudinalProfile> TwoTrack<L, R> {
         self.origin_x
     }
 
+    /// The same ground with both profiles tabulated
+    /// ([`TabulatedProfile::new`]) for $x$ in `x` (`spacing` metres between nodes; the exact
+    /// profiles outside): for runs whose wheels stay in a known stretch.
+    ///
+    /// # Errors
+    /// As [`TabulatedProfile::new`].
+    pub fn tabulated(
+        &self,
+        x: Range<f64>,
+        spacing: f64,
+    ) -> Result<TwoTrack<TabulatedProfile<L>, TabulatedProfile<R>>, TerrainError>
+    where
+        L: Clone,
+        R: Clone,
+    {
+        let (s0, s1) = (x.start - self.origin_x, x.end - self.origin_x);
+        self.with_profiles(
+            TabulatedProfile::new(self.left.clone(), s0, s1, spacing)?,
+            TabulatedProfile::new(self.right.clone(), s0, s1, spacing)?,
+        )
+    }
+
+    /// The same ground with both profiles tabulated over one period
+    /// ([`TabulatedProfile::periodic`]); both must repeat with `period` metres.
+    ///
+    /// # Errors
+    /// As [`TabulatedProfile::periodic`].
+    pub fn tabulated_periodic(
+        &self,
+        period: f64,
+        spacing: f64,
+    ) -> Result<TwoTrack<TabulatedProfile<L>, TabulatedProfile<R>>, TerrainError>
+    where
+        L: Clone,
+        R: Clone,
+    {
+        self.with_profiles(
+            TabulatedProfile::periodic(self.left.clone(), period, spacing)?,
+            TabulatedProfile::periodic(self.right.clone(), period, spacing)?,
+        )
+    }
+
+    /// This geometry (track, centre line, origin) with other profiles.
+    fn with_profiles<L2, R2>(&self, left: L2, right: R2) -> Result<TwoTrack<L2, R2>, TerrainError>
+    where
+        L2: LongitudinalProfile,
+        R2: LongitudinalProfile,
+    {
+        TwoTrack::new(left, right, self.track)?
+            .with_centre_y(self.centre_y)?
+            .with_origin_x(self.origin_x)
+    }
+
     /// Blend weight of the left profile and its derivative with respect to
     /// $y$.
     #[inline]
@@ -134,12 +188,14 @@ impl<L: LongitudinalProfile, R: LongitudinalProfile> HeightField for TwoTrack<L,
         let s = x - self.origin_x;
         let (w, dw) = self.weight(y);
         if w == 0.0 {
-            (self.right.h(s), (self.right.slope(s), 0.0))
+            let (h, g) = self.right.h_and_slope(s);
+            (h, (g, 0.0))
         } else if w == 1.0 {
-            (self.left.h(s), (self.left.slope(s), 0.0))
+            let (h, g) = self.left.h_and_slope(s);
+            (h, (g, 0.0))
         } else {
-            let (hl, hr) = (self.left.h(s), self.right.h(s));
-            let (gl, gr) = (self.left.slope(s), self.right.slope(s));
+            let (hl, gl) = self.left.h_and_slope(s);
+            let (hr, gr) = self.right.h_and_slope(s);
             (
                 (1.0 - w) * hr + w * hl,
                 ((1.0 - w) * gr + w * gl, (hl - hr) * dw),

@@ -1,0 +1,213 @@
+//! An expensive profile sampled once on a fine grid and interpolated.
+
+use super::error::{finite, positive};
+use super::{LongitudinalProfile, TerrainError};
+
+/// Largest number of grid nodes of one table (16 bytes each: 64 MiB).
+pub const MAX_TABLE_NODES: usize = 1 << 22;
+
+/// A profile tabulated on a uniform grid $s_j = s_0 + j\\,\Delta s$ with its exact heights
+/// and slopes, and evaluated between the nodes by **cubic Hermite** interpolation; outside
+/// the table the exact profile is evaluated (or, for a periodic table, the distance is
+/// reduced to the table's period).
+///
+/// Every wheel samples the ground about ten times per right-hand side; a
+/// [`HarmonicProfile`](super::HarmonicProfile) costs a `sin` and a `cos` per harmonic
+/// there, the table one lookup whatever the number of harmonics.
+///
+/// # Error bound
+///
+/// The interpolant $p$ matches $h$ and $h^\prime$ at the nodes and is $C^1$. For $h \in C^4$ with
+/// $M_4 = \max|h^{(4)}|$ the classical bounds of cubic Hermite interpolation hold on every
+/// interval (Birkhoff & Priver, *Hermite interpolation errors for derivatives*, J. Math.
+/// Phys. 46, 1967):
+///
+/// $$|h - p| \le \frac{\Delta s^4}{384} M_4,\qquad
+///   |h^\prime - p^\prime| \le \frac{\sqrt 3}{216}\\,\Delta s^3 M_4,$$
+///
+/// ([`height_error_bound`](Self::height_error_bound),
+/// [`slope_error_bound`](Self::slope_error_bound)). For a sum of harmonics
+/// $M_4 \le \sum_k |A_k| (2\pi n_k)^4$
+/// ([`HarmonicProfile::derivative_bound`](super::HarmonicProfile::derivative_bound));
+/// [`spacing_for`](Self::spacing_for) picks the largest $\Delta s$ meeting given
+/// tolerances. A profile that is only piecewise smooth (measured, linear) gains nothing
+/// from a table and is not covered by the bound.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TabulatedProfile<P> {
+    exact: P,
+    start: f64,
+    spacing: f64,
+    inv_spacing: f64,
+    /// Number of intervals; `nodes` has one more entry.
+    segments: usize,
+    /// $(h_j, h^\prime_j \Delta s)$: the slope pre-scaled to the interval's parameter.
+    nodes: Vec<[f64; 2]>,
+    periodic: bool,
+}
+
+impl<P: LongitudinalProfile> TabulatedProfile<P> {
+    /// Tabulates `exact` on $[s_\text{start}, s_\text{end}]$ (the last node at or beyond
+    /// `end`) with node spacing `spacing` metres; outside, `exact` is evaluated.
+    ///
+    /// # Errors
+    /// [`TerrainError::InvalidParameter`] for a non-finite `start` or `end`, `end` not
+    /// above `start`, a spacing that is not finite and positive, or more than
+    /// [`MAX_TABLE_NODES`] nodes (field `spacing`).
+    pub fn new(exact: P, start: f64, end: f64, spacing: f64) -> Result<Self, TerrainError> {
+        finite("start", start)?;
+        finite("end", end)?;
+        if end <= start {
+            return Err(TerrainError::InvalidParameter {
+                field: "end",
+                value: end,
+                reason: "must be greater than start",
+            });
+        }
+        let spacing = positive("spacing", spacing)?;
+        let segments = node_count((end - start) / spacing, spacing)?;
+        Ok(Self::sample(exact, start, spacing, segments, false))
+    }
+
+    /// Tabulates one period $[0, L)$ of a profile that repeats with period `period`
+    /// metres, $h(s + L) = h(s)$ (the caller's promise, e.g. a harmonic field whose
+    /// wavenumbers are multiples of $1/L$); any distance is reduced to the period, so the
+    /// table holds everywhere. The spacing is rounded down to divide $L$.
+    ///
+    /// # Errors
+    /// [`TerrainError::InvalidParameter`] for a period or spacing that is not finite and
+    /// positive, or more than [`MAX_TABLE_NODES`] nodes (field `spacing`).
+    pub fn periodic(exact: P, period: f64, spacing: f64) -> Result<Self, TerrainError> {
+        let period = positive("period", period)?;
+        let spacing = positive("spacing", spacing)?;
+        let segments = node_count(period / spacing, spacing)?;
+        Ok(Self::sample(
+            exact,
+            0.0,
+            period / segments as f64,
+            segments,
+            true,
+        ))
+    }
+
+    fn sample(exact: P, start: f64, spacing: f64, segments: usize, periodic: bool) -> Self {
+        let nodes = (0..=segments)
+            .map(|j| {
+                let (h, g) = exact.h_and_slope(start + j as f64 * spacing);
+                [h, g * spacing]
+            })
+            .collect();
+        Self {
+            exact,
+            start,
+            spacing,
+            inv_spacing: 1.0 / spacing,
+            segments,
+            nodes,
+            periodic,
+        }
+    }
+
+    /// The spacing $\Delta s$ for which both bounds hold with fourth-derivative bound
+    /// `m4`: $\Delta s = \min\big((384\\,\varepsilon_h/M_4)^{1/4},
+    /// (216\\,\varepsilon_g/(\sqrt3 M_4))^{1/3}\big)$ (`m4` = 0: no limit, `f64::INFINITY`).
+    pub fn spacing_for(m4: f64, height_tolerance: f64, slope_tolerance: f64) -> f64 {
+        let m4 = m4.abs();
+        let by_height = (384.0 * height_tolerance / m4).powf(0.25);
+        let by_slope = (216.0 * slope_tolerance / (3f64.sqrt() * m4)).cbrt();
+        by_height.min(by_slope)
+    }
+
+    /// The exact profile.
+    pub fn exact(&self) -> &P {
+        &self.exact
+    }
+
+    /// Node spacing $\Delta s$, metres.
+    pub fn spacing(&self) -> f64 {
+        self.spacing
+    }
+
+    /// The tabulated range $[s_0, s_0 + N\Delta s]$, metres (for a periodic table: one
+    /// period starting at 0).
+    pub fn range(&self) -> (f64, f64) {
+        (self.start, self.start + self.segments as f64 * self.spacing)
+    }
+
+    /// Whether distances are reduced to the period (see [`periodic`](Self::periodic)).
+    pub fn is_periodic(&self) -> bool {
+        self.periodic
+    }
+
+    /// The bound $\Delta s^4 M_4/384$ on the height error, metres.
+    pub fn height_error_bound(&self, m4: f64) -> f64 {
+        self.spacing.powi(4) / 384.0 * m4.abs()
+    }
+
+    /// The bound $\sqrt3\\,\Delta s^3 M_4/216$ on the slope error.
+    pub fn slope_error_bound(&self, m4: f64) -> f64 {
+        3f64.sqrt() / 216.0 * self.spacing.powi(3) * m4.abs()
+    }
+
+    /// Interval index and local coordinate $t \in [0, 1)$, `None` outside the table (and for
+    /// NaN).
+    #[inline]
+    fn locate(&self, s: f64) -> Option<(usize, f64)> {
+        let n = self.segments as f64;
+        let mut u = (s - self.start) * self.inv_spacing;
+        if self.periodic {
+            u = u.rem_euclid(n);
+        }
+        // `u < n` also rejects the rounding case `rem_euclid` = n (exact fallback then).
+        if u >= 0.0 && u < n {
+            let i = u as usize;
+            Some((i, u - i as f64))
+        } else {
+            None
+        }
+    }
+
+    /// The Hermite cubic on interval `i` at `t`: height and slope.
+    #[inline]
+    fn interpolate(&self, i: usize, t: f64) -> (f64, f64) {
+        let [h0, m0] = self.nodes[i];
+        let [h1, m1] = self.nodes[i + 1];
+        let d = h1 - h0;
+        let c2 = 3.0 * d - 2.0 * m0 - m1;
+        let c3 = m0 + m1 - 2.0 * d;
+        let h = h0 + t * (m0 + t * (c2 + t * c3));
+        let g = (m0 + t * (2.0 * c2 + t * 3.0 * c3)) * self.inv_spacing;
+        (h, g)
+    }
+}
+
+/// Number of intervals covering `ratio` spacings (at least one), within
+/// [`MAX_TABLE_NODES`].
+fn node_count(ratio: f64, spacing: f64) -> Result<usize, TerrainError> {
+    let segments = ratio.ceil().max(1.0);
+    if segments >= MAX_TABLE_NODES as f64 {
+        return Err(TerrainError::InvalidParameter {
+            field: "spacing",
+            value: spacing,
+            reason: "table too large for this range (more than 2^22 nodes)",
+        });
+    }
+    Ok(segments as usize)
+}
+
+impl<P: LongitudinalProfile> LongitudinalProfile for TabulatedProfile<P> {
+    fn h(&self, s: f64) -> f64 {
+        self.h_and_slope(s).0
+    }
+
+    fn slope(&self, s: f64) -> f64 {
+        self.h_and_slope(s).1
+    }
+
+    #[inline]
+    fn h_and_slope(&self, s: f64) -> (f64, f64) {
+        match self.locate(s) {
+            Some((i, t)) => self.interpolate(i, t),
+            None => self.exact.h_and_slope(s),
+        }
+    }
+}
