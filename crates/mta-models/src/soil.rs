@@ -85,20 +85,22 @@ impl OpenerSoil {
         let pose = ws.pose(b);
         let share = 1.0 / self.points.len() as f64;
         let o = pose.act_point(&self.points[k]);
+        let fwd = pose.rotation.column(0).into_owned();
         // Surface averaged over the opener's footprint along its travel (5 points).
-        let fwd0 = pose.rotation.column(0).into_owned();
+        let half = 0.5 * self.params.footprint;
         let (mut h, mut gx, mut gy) = (0.0, 0.0, 0.0);
         for s in [-1.0, -0.5, 0.0, 0.5, 1.0] {
-            let d = fwd0 * (0.5 * self.params.footprint * s);
-            let (hk, (gxk, gyk)) = self.terrain.h_and_gradient(o.x + d.x, o.y + d.y);
-            h += hk / 5.0;
-            gx += gxk / 5.0;
-            gy += gyk / 5.0;
+            let (hk, (gxk, gyk)) = self
+                .terrain
+                .h_and_gradient(o.x + fwd.x * half * s, o.y + fwd.y * half * s);
+            h += hk;
+            gx += gxk;
+            gy += gyk;
         }
+        let (h, gx, gy) = (0.2 * h, 0.2 * gx, 0.2 * gy);
         let v = ws.point_velocity(b, &o);
         let depth = h - o.z;
         let ddot = gx * v.x + gy * v.y - v.z;
-        let fwd = pose.rotation.column(0).into_owned();
         let fwd_h = Vec3::new(fwd.x, fwd.y, 0.0).normalize();
         if depth <= 0.0 {
             return (

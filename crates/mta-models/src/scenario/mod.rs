@@ -407,8 +407,12 @@ impl Scenario {
 
         // Field.
         let field = field(ctx, self.field.as_ref(), tractor.track, base)?;
-        let terrain: Arc<dyn HeightField> =
-            Arc::from(field.build().map_err(|e| terrain_error(ctx, &field, e))?);
+        let stretch = run_stretch(&run, &tractor, sower.as_ref());
+        let terrain: Arc<dyn HeightField> = Arc::from(
+            field
+                .build_for(Path::new(""), stretch)
+                .map_err(|e| terrain_error(ctx, &field, e))?,
+        );
 
         let mut table = Table::new();
         table.insert("run".into(), Value::Table(table_of(&run)));
@@ -473,6 +477,29 @@ fn section<T: serde::de::DeserializeOwned>(
 ) -> Result<T, ScenarioError> {
     let merged: Merged = merge::merge(ctx, prefix, reference, user, optional)?;
     merge::typed(ctx, prefix, reference, &merged)
+}
+
+/// The stretch of ground, $x$ in metres, that the run's wheels and openers sample: their
+/// span at the start (design frame = world frame at $t = 0$), extended forward by 1.25 times
+/// `speed` × `duration` (the governor's overshoot and skid) and by 2 m either way. Tables of
+/// the field cover it ([`TerrainConfig::build_for`]); a machine that leaves it (e.g. on a
+/// circle) samples the exact field there, only more slowly.
+fn run_stretch(
+    run: &RunSection,
+    tractor: &TractorParams,
+    sower: Option<&SowerParams>,
+) -> std::ops::Range<f64> {
+    const MARGIN: f64 = 2.0;
+    const TRAVEL: f64 = 1.25;
+    let patch = 0.5 * tractor.tyre.patch_length;
+    let (mut lo, mut hi) = (-tractor.rear_axle - patch, tractor.front_axle + patch);
+    if let Some(s) = sower {
+        let patch = 0.5 * s.tyre.patch_length;
+        let foot = 0.5 * s.soil.footprint;
+        lo = lo.min(s.wheel_x - patch).min(s.opener_x - foot);
+        hi = hi.max(s.wheel_x + patch).max(s.opener_x + foot);
+    }
+    lo - MARGIN..hi + TRAVEL * run.speed.abs() * run.duration + MARGIN
 }
 
 const FIELD_KINDS: [&str; 5] = ["flat", "paper-seedbed", "paper-ploughed", "iso8608", "csv"];
