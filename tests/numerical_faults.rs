@@ -1,5 +1,6 @@
 //! Numerical faults end to end: the assembly with every wheel airborne, an extreme speed,
-//! very stiff tyres (explicit and implicit integrators), tiny wheel masses, and a force
+//! very stiff tyres (the explicit integrator refuses with `IntegrateError::Stiff`, the
+//! implicit one and `run.method = "auto"` complete), tiny wheel masses, and a force
 //! element that returns NaN. Each run either completes with finite output or stops with a
 //! typed, one-line error giving the time; never a NaN in the CSV, never a panic.
 //!
@@ -19,10 +20,15 @@ use appell::{
 use mta_models::output;
 use mta_models::scenario::Scenario;
 
-fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+fn scratch_dir(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR"))
         .join("numerical_faults")
-        .join(name);
+        .join(name)
+}
+
+/// A fresh, empty [`scratch_dir`].
+fn scratch(name: &str) -> PathBuf {
+    let d = scratch_dir(name);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
@@ -79,24 +85,64 @@ fn dropped_assembly_is_airborne_then_lands() {
     assert_eq!(rows, 201);
 }
 
-/// Runs `mta simulate SCENARIO --quiet --out DIR --set ...` and checks the outcome: status 0
-/// with a summary, or status 2 with one line naming the time; in both cases every CSV row
-/// complete and finite. Returns (completed, stderr, rows, last t).
-fn run_cli(name: &str, scenario: &str, sets: &[&str]) -> (bool, String, usize, f64) {
+/// Runs `mta simulate SCENARIO [--quiet] --out DIR --set ...`; returns the exit status, the
+/// standard error and the output directory.
+fn cli(name: &str, scenario: &str, sets: &[&str], quiet: bool) -> (Option<i32>, String, PathBuf) {
     let dir = scratch(name);
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_mta"));
     cmd.current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["simulate", scenario, "--quiet", "--out"])
+        .args(["simulate", scenario, "--out"])
         .arg(&dir)
         .env("RUST_BACKTRACE", "1");
+    if quiet {
+        cmd.arg("--quiet");
+    }
     for s in sets {
         cmd.args(["--set", s]);
     }
     let o = cmd.output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    let completed = match o.status.code() {
+    (o.status.code(), err, dir)
+}
+
+/// Reads `DIR/timeseries.csv`: every row complete (as many cells as the header) and finite.
+fn read_rows(name: &str, dir: &Path) -> Vec<Vec<f64>> {
+    read_csv(name, dir).1
+}
+
+/// [`read_rows`] with the header.
+fn read_csv(name: &str, dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    assert!(text.ends_with('\n'), "{name}: last row incomplete");
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let width = header.len();
+    let rows = lines
+        .map(|l| {
+            let cells: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+            assert_eq!(cells.len(), width, "{name}: {l}");
+            assert!(
+                cells.iter().all(|x| x.is_finite()),
+                "{name}: non-finite in {l}"
+            );
+            cells
+        })
+        .collect();
+    (header, rows)
+}
+
+/// Runs `mta simulate SCENARIO --quiet --out DIR --set ...` and checks the outcome: status 0
+/// with a summary (standard error empty but for a switch of method), or status 2 with one
+/// line naming the time; in both cases every CSV row complete and finite. Returns
+/// (completed, stderr, rows, last t).
+fn run_cli(name: &str, scenario: &str, sets: &[&str]) -> (bool, String, usize, f64) {
+    let (status, err, dir) = cli(name, scenario, sets, true);
+    let completed = match status {
         Some(0) => {
-            assert!(err.is_empty(), "{name}: {err}");
+            assert!(
+                err.lines().all(|l| l.starts_with("mta: stiff at t = ")),
+                "{name}: {err}"
+            );
             assert!(dir.join("summary.json").exists(), "{name}");
             true
         }
@@ -111,28 +157,24 @@ fn run_cli(name: &str, scenario: &str, sets: &[&str]) -> (bool, String, usize, f
         }
         other => panic!("{name}: status {other:?}: {err}"),
     };
-    let text = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
-    assert!(text.ends_with('\n'), "{name}: last row incomplete");
-    let mut lines = text.lines();
-    let width = lines.next().unwrap().split(',').count();
-    let mut rows = 0;
-    let mut last = f64::NAN;
-    for l in lines {
-        let cells: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
-        assert_eq!(cells.len(), width, "{name}: {l}");
-        assert!(
-            cells.iter().all(|x| x.is_finite()),
-            "{name}: non-finite in {l}"
-        );
-        last = cells[0];
-        rows += 1;
-    }
+    let rows = read_rows(name, &dir);
+    let last = rows.last().map_or(f64::NAN, |r| r[0]);
     println!(
-        "{name}: {} after {rows} rows (last t = {last}) {}",
+        "{name}: {} after {} rows (last t = {last}) {}",
         if completed { "completed" } else { "failed" },
+        rows.len(),
         err.trim()
     );
-    (completed, err, rows, last)
+    (completed, err, rows.len(), last)
+}
+
+/// The number after `t = ` in a message.
+fn time_in(msg: &str) -> f64 {
+    let rest = &msg[msg.find("t = ").expect("a time") + 4..];
+    let end = rest
+        .find(|c: char| !(c.is_ascii_digit() || "+-.e".contains(c)))
+        .unwrap_or(rest.len());
+    rest[..end].parse().unwrap()
 }
 
 /// 15 m/s (54 km/h, over five times the working speed) on the field after ploughing for
@@ -150,25 +192,121 @@ fn extreme_speed_on_the_ploughed_field() {
     }
 }
 
-/// Tyres 2000 times stiffer than the preset (1e9 N/m), with the explicit dopri5 of the
-/// scenario and with radau5: each completes or stops with a typed error (too many steps,
-/// step size underflow) and its time.
+/// The scenario overrides of the very stiff tyres: 1e9 N/m, 2200 times the preset's
+/// 450 kN/m, so that the tyre's vertical mode (about 1e5 1/s with the wheel's share of the
+/// mass) limits an explicit step to a few microseconds.
+fn stiff_tyres(method: &str) -> [String; 3] {
+    [
+        "tractor.tyre.stiffness=1e9".into(),
+        "run.duration=0.5".into(),
+        format!("run.method={method}"),
+    ]
+}
+
+/// Very stiff tyres with the explicit dopri5 of the scenario: it refuses with status 2 and
+/// one line naming the stiffness, the method, the time and the remedy (radau5); the rows
+/// up to that time are on disk, complete. With radau5 the run completes.
 #[test]
-fn very_stiff_tyres_explicit_and_implicit() {
-    for method in ["dopri5", "radau5"] {
-        let m = format!("run.method={method}");
-        let (done, err, _, _) = run_cli(
-            &format!("stiff-{method}"),
-            "scenarios/assembly-seedbed.toml",
-            &["tractor.tyre.stiffness=1e9", "run.duration=0.5", &m],
+fn very_stiff_tyres_explicit_refuses_implicit_completes() {
+    let sets = stiff_tyres("dopri5");
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let (done, err, rows, last) = run_cli("stiff-dopri5", "scenarios/assembly-seedbed.toml", &sets);
+    assert!(!done, "dopri5 must refuse");
+    assert!(
+        err.contains("stiff") && err.contains("DOPRI5") && err.contains("radau5"),
+        "{err}"
+    );
+    let t = time_in(&err);
+    assert!(t > 0.0 && t < 0.5, "{err}");
+    // Samples at 200 Hz: every one up to the stiff time, none after it.
+    assert_eq!(rows, (t * 200.0).floor() as usize + 1, "{err}");
+    assert!(last <= t);
+
+    let sets = stiff_tyres("radau5");
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let (done, err, rows, last) = run_cli("stiff-radau5", "scenarios/assembly-seedbed.toml", &sets);
+    assert!(done, "{err}");
+    assert_eq!((rows, last), (101, 0.5));
+}
+
+/// Very stiff tyres with `run.method = "auto"`: DOPRI5 finds the problem stiff, the run
+/// continues with Radau IIA from DOPRI5's last point and completes, every sample time once.
+/// Its motion is that of radau5 alone: the positions, angles and velocities of the bodies
+/// agree to 1e-4 of each column's largest value, 100 times the run's rtol = 1e-6 (the two
+/// runs part after 2e-4 s, then each carries its own global error through the impact of
+/// the 5 cm deflected stiff tyres, which throws the machine into the air; measured 5e-5).
+/// Accelerations and the wheels' forces and slips are left out: airborne, the slip ratio
+/// of a spinning wheel has no error control.
+#[test]
+fn very_stiff_tyres_auto_switches_and_completes() {
+    let run = |name: &str, method: &str| {
+        let sets = stiff_tyres(method);
+        let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+        let (done, err, _, _) = run_cli(name, "scenarios/assembly-seedbed.toml", &sets);
+        assert!(done, "{name}: {err}");
+        read_csv(name, &scratch_dir(name))
+    };
+    let (header, auto) = run("stiff-auto", "auto");
+    let (_, radau) = run("stiff-auto-radau5", "radau5");
+    assert_eq!(auto.len(), 101);
+    assert_eq!(radau.len(), 101);
+    for (k, (a, b)) in auto.iter().zip(&radau).enumerate() {
+        assert_eq!(
+            (a[0], b[0]),
+            (k as f64 / 200.0, k as f64 / 200.0),
+            "sample {k}"
         );
-        if !done {
-            assert!(
-                err.contains("steps") || err.contains("step size"),
-                "{method}: {err}"
-            );
+    }
+    let state = |c: &str| {
+        let (body, q) = c.split_once('.').unwrap_or(("", ""));
+        ["front", "rear", "sower", "tractor"].contains(&body) && !["ax", "ay", "az"].contains(&q)
+    };
+    let mut worst = (0.0f64, "");
+    for (c, name) in header.iter().enumerate().filter(|(_, n)| state(n)) {
+        let scale = radau.iter().map(|r| r[c].abs()).fold(1e-3, f64::max);
+        for (a, b) in auto.iter().zip(&radau) {
+            let d = (a[c] - b[c]).abs() / scale;
+            if d > worst.0 {
+                worst = (d, name);
+            }
         }
     }
+    println!(
+        "auto vs radau5: worst difference {:.2e} of the scale of {}",
+        worst.0, worst.1
+    );
+    assert!(worst.0 < 1e-4, "{worst:?}");
+}
+
+/// The switch message of the command line: `mta: stiff at t = T: switched from dopri5 to
+/// radau5`, at the time DOPRI5 alone stops.
+#[test]
+#[ignore = "needs the CLI to print RunSummary::switch (src/scenario_cmd.rs)"]
+fn very_stiff_tyres_auto_reports_the_switch() {
+    let sets = stiff_tyres("auto");
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let (status, err, _) = cli(
+        "stiff-auto-msg",
+        "scenarios/assembly-seedbed.toml",
+        &sets,
+        false,
+    );
+    assert_eq!(status, Some(0), "{err}");
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("mta: stiff at t = "))
+        .unwrap_or_else(|| panic!("no switch message in {err}"));
+    assert!(line.ends_with("switched from dopri5 to radau5"), "{line}");
+    let sets = stiff_tyres("dopri5");
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let (status, refused, _) = cli(
+        "stiff-auto-msg-dopri5",
+        "scenarios/assembly-seedbed.toml",
+        &sets,
+        true,
+    );
+    assert_eq!(status, Some(2), "{refused}");
+    assert_eq!(time_in(line), time_in(&refused), "{line} / {refused}");
 }
 
 /// Wheels of a milligram (spin and diametral inertia as in the preset): completes or a

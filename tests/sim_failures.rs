@@ -1,7 +1,9 @@
 //! Failing runs of `appell::simulation::simulate` and of `mta simulate`: the typed error with
 //! its time and last good state, and the CSV streamed so far (`mta::csv_out::SimCsv` into a
 //! file) complete up to the failure. Also event location on a model: a pendulum crossing the
-//! vertical, against the exact (elliptic-integral) time.
+//! vertical, against the exact (elliptic-integral) time; and a stiff spring-damper, which
+//! the explicit method refuses (`IntegrateError::Stiff`) and `Method::Auto` finishes with
+//! Radau IIA, against the exact solution.
 
 use std::f64::consts::FRAC_PI_2;
 use std::ops::ControlFlow;
@@ -14,8 +16,8 @@ use appell::integrate::{
 };
 use appell::simulation::{Method, MultibodySystem, SimOptions, simulate};
 use appell::{
-    DynamicsError, ForceElement, ForceFault, Inertia, JointKind, Model, ModelBuilder, State,
-    Transform, Vec3, WORLD, Workspace,
+    DynamicsError, ForceElement, ForceFault, Inertia, JointKind, JointSpringDamper, Model,
+    ModelBuilder, State, Transform, Vec3, WORLD, Workspace,
 };
 use mta::csv_out::SimCsv;
 
@@ -508,4 +510,169 @@ fn cli_bad_input() {
             assert!(stderr.contains(n), "{args:?}: {n:?} missing in {stderr:?}");
         }
     }
+}
+
+/// Stiffness and damping of [`stiff_slider`]: the characteristic roots of
+/// $s^2 + c s + k = 0$ are $\approx -10$ and $\approx -10^5$ (a stiffness ratio of $10^4$).
+const SLIDER_K: f64 = 1e6;
+const SLIDER_C: f64 = 1e5;
+
+/// A unit mass on a horizontal prismatic joint with a very stiff, heavily damped spring,
+/// released at x = 0.1 m: $\ddot x = -k x - c \dot x$.
+fn stiff_slider() -> Model {
+    let mut b = ModelBuilder::new();
+    b.body("slider", Inertia::point(1.0, Vec3::zeros()));
+    b.joint(
+        "slide",
+        JointKind::Prismatic { axis: Vec3::x() },
+        WORLD,
+        "slider",
+        Transform::identity(),
+    );
+    b.force(JointSpringDamper::new(
+        "spring", "slide", SLIDER_K, SLIDER_C, 0.0,
+    ));
+    b.build().unwrap()
+}
+
+fn slider_start() -> State {
+    State {
+        t: 0.0,
+        q: vec![0.1],
+        v: vec![0.0],
+    }
+}
+
+/// Exact $x(t)$ of [`stiff_slider`] from $x_0 = 0.1$, $\dot x_0 = 0$:
+/// $x = A e^{s_1 t} + B e^{s_2 t}$ with $A + B = x_0$, $s_1 A + s_2 B = 0$.
+fn slider_exact(t: f64) -> f64 {
+    let d = (SLIDER_C * SLIDER_C - 4.0 * SLIDER_K).sqrt();
+    let (s1, s2) = ((-SLIDER_C + d) / 2.0, (-SLIDER_C - d) / 2.0);
+    let x0 = 0.1;
+    let a = x0 * s2 / (s2 - s1);
+    let b = -x0 * s1 / (s2 - s1);
+    a * (s1 * t).exp() + b * (s2 * t).exp()
+}
+
+fn slider_options(method: Method) -> SimOptions {
+    SimOptions {
+        method,
+        // The largest step of the assembly's runs: RADAU5's collocation dense output is
+        // of order 3, so the samples between its (very long) steps need it.
+        settings: Settings::default().rtol(1e-8).atol(1e-10).max_step(0.01),
+        sample_rate: Some(100.0),
+        switch_partitions: true,
+    }
+}
+
+/// Runs `method` on the slider, collecting (t, x) at every sample.
+fn slider_run(method: Method) -> (appell::integrate::RunSummary, Vec<(f64, f64)>) {
+    let mut samples = Vec::new();
+    let mut obs = |_: &Model, _: &Workspace, t: f64, q: &[f64], _: &[f64], _: &[f64]| {
+        samples.push((t, q[0]));
+        ControlFlow::Continue(())
+    };
+    let sum = simulate(
+        &stiff_slider(),
+        &slider_start(),
+        1.0,
+        &slider_options(method),
+        &mut obs,
+    )
+    .unwrap_or_else(|e| panic!("{method:?}: {e}"));
+    (sum, samples)
+}
+
+/// DOPRI5 on the stiff slider: `Stiff` after the initial layer, with the time, the last
+/// good state (on the exact solution) and the rows so far complete on disk.
+#[test]
+fn explicit_method_refuses_a_stiff_model() {
+    let (err, rows) = failing_run(
+        &stiff_slider(),
+        &slider_start(),
+        1.0,
+        &slider_options(Method::Dopri5),
+        "stiff.csv",
+    );
+    let msg = err.to_string();
+    println!("stiff slider, dopri5: {msg}");
+    match &err {
+        IntegrateError::Stiff {
+            method,
+            t,
+            steps,
+            y,
+            ..
+        } => {
+            assert_eq!(*method, "DOPRI5");
+            assert_eq!(*steps, 15);
+            // The fast mode (1e-5 s) has died out, the slow one (0.1 s) not yet.
+            assert!(*t > 1e-4 && *t < 0.1, "t = {t}");
+            assert!((y[0] - slider_exact(*t)).abs() < 1e-6, "{y:?} at {t}");
+        }
+        other => panic!("expected Stiff, got {other:?}"),
+    }
+    check_rows_up_to(&rows, err.time().unwrap());
+    assert!(!msg.contains('\n') && msg.contains("stiff") && msg.contains("radau5"));
+}
+
+/// `Method::Auto` on the stiff slider: switches where DOPRI5 alone stops, then every
+/// sample t = k/100 exactly once, on the exact solution and on RADAU5's alone.
+#[test]
+fn auto_method_switches_to_radau5_on_a_stiff_model() {
+    let (sum, samples) = slider_run(Method::Auto);
+    let sw = sum.switch.expect("a switch");
+    println!("stiff slider, auto: {sw}; {:?}", sum.stats);
+    assert_eq!((sw.from, sw.to), ("DOPRI5", "RADAU5"));
+    let mut nothing = |_: &Model, _: &Workspace, _: f64, _: &[f64], _: &[f64], _: &[f64]| {
+        ControlFlow::Continue(())
+    };
+    let refused = simulate(
+        &stiff_slider(),
+        &slider_start(),
+        1.0,
+        &slider_options(Method::Dopri5),
+        &mut nothing,
+    )
+    .expect_err("dopri5 refuses");
+    assert_eq!(
+        Some(sw.t),
+        refused.time(),
+        "the switch is at DOPRI5's last point"
+    );
+    let (radau, alone) = slider_run(Method::Radau5);
+    assert_eq!(radau.switch, None);
+    assert_eq!(samples.len(), 101);
+    assert_eq!(alone.len(), 101);
+    for (k, (&(t, x), &(ta, xa))) in samples.iter().zip(&alone).enumerate() {
+        assert_eq!(t, k as f64 / 100.0, "sample {k}");
+        assert_eq!(ta, t);
+        let exact = slider_exact(t);
+        assert!((x - exact).abs() < 1e-7, "t = {t}: {x} vs exact {exact}");
+        assert!((x - xa).abs() < 1e-7, "t = {t}: {x} vs radau5 {xa}");
+    }
+    assert!(sum.stats.jacobians > 0);
+}
+
+/// `Method::Auto` on the (non-stiff) double pendulum is DOPRI5, bit for bit.
+#[test]
+fn auto_method_is_dopri5_on_a_non_stiff_model() {
+    let model = double_pendulum(None);
+    let run = |method| {
+        let mut samples: Vec<Vec<f64>> = Vec::new();
+        let mut obs = |_: &Model, _: &Workspace, t: f64, q: &[f64], u: &[f64], _: &[f64]| {
+            samples.push([&[t], q, u].concat());
+            ControlFlow::Continue(())
+        };
+        let mut opts = options();
+        opts.method = method;
+        let sum = simulate(&model, &swinging(), 5.0, &opts, &mut obs).unwrap();
+        (sum, samples)
+    };
+    let (auto, a) = run(Method::Auto);
+    let (dopri5, d) = run(Method::Dopri5);
+    assert_eq!(auto.switch, None);
+    assert_eq!(auto, dopri5);
+    assert_eq!(a, d);
+    assert_eq!(a.len(), 501);
 }
