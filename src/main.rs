@@ -35,6 +35,10 @@ enum Command {
         /// Print nothing but errors (no tables, no progress).
         #[arg(long, short)]
         quiet: bool,
+        /// Print the metrics (the object of metrics.json) as one line of JSON on stdout
+        /// instead of the tables.
+        #[arg(long)]
+        json: bool,
     },
     /// Simulate the passive motion of a URDF tree under gravity (fixed base, no joint
     /// torques) and write it as CSV: `t`, `q.<joint>`…, `v.<joint>`…, `energy`.
@@ -81,6 +85,12 @@ enum Command {
         /// No progress or messages on stderr (errors still go there).
         #[arg(long, short)]
         quiet: bool,
+        /// When done (or interrupted), print a summary as one line of JSON on stdout: with a
+        /// scenario the object of summary.json; with a URDF model (which then needs --out
+        /// FILE) `{"out", "rows", "t_end", "interrupted", "accepted_steps", "rejected_steps",
+        /// "rhs_evals"}`.
+        #[arg(long)]
+        json: bool,
     },
     /// Print the dynamics of a URDF tree at one state as JSON (mass matrix, bias, gravity,
     /// forward dynamics, kinetic energy, per-link W_C and W_ω).
@@ -137,7 +147,7 @@ Examples:
 const SWEEP_EXAMPLES: &str = "\
 Examples:
   mta sweep sweeps/example.toml --out out/sweep --jobs 2 --set run.duration=5
-  mta sweep sweeps/example.toml --out out/sweep --shard 1/3 --json -q   # a third of the cases";
+  mta sweep sweeps/example.toml --out out/shards --shard 1/3 --json -q   # a third of the cases";
 
 /// Options of `mta simulate` as given on the command line (unset ones take the defaults of
 /// the model kind).
@@ -149,6 +159,7 @@ struct SimulateArgs {
     rtol: Option<f64>,
     out: Option<PathBuf>,
     quiet: bool,
+    json: bool,
 }
 
 fn load_state(state: &Option<PathBuf>, model: &Path) -> Result<(StateFile, PathBuf), CliError> {
@@ -184,6 +195,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             out,
             duration,
             quiet,
+            json,
         } => {
             if !(duration.is_finite() && duration >= 2.0) {
                 return Err(CliError::Argument {
@@ -194,19 +206,21 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 .into());
             }
             let bars = mta::progress::Bars::new(quiet);
-            mta::reproduce::reproduce_with(
+            let rep = mta::reproduce::reproduce_with(
                 &out,
                 &mta::reproduce::Figure::ALL,
                 duration,
                 &bars,
                 |_, table| {
-                    if !quiet {
+                    if !(quiet || json) {
                         println!("{table}");
                     }
                 },
             )
             .map_err(|source| CliError::Reproduce { source })?;
-            if !quiet {
+            if json {
+                println!("{}", rep.to_json());
+            } else if !quiet {
                 println!("wrote {}", out.join("report.md").display());
             }
             Ok(())
@@ -255,6 +269,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             out,
             set,
             quiet,
+            json,
         } => {
             let ext = model
                 .extension()
@@ -272,6 +287,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                         out,
                         set,
                         quiet,
+                        json,
                     },
                 )?);
             }
@@ -291,6 +307,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 rtol,
                 out,
                 quiet,
+                json,
             };
             match ext.as_deref() {
                 Some("urdf") => Ok(simulate_urdf(&model, &args)?),
@@ -315,6 +332,7 @@ struct ScenarioOptions {
     out: Option<PathBuf>,
     set: Vec<String>,
     quiet: bool,
+    json: bool,
 }
 
 /// `mta simulate SCENARIO.toml --out DIR`: the URDF options do not apply (the scenario's
@@ -369,13 +387,21 @@ fn simulate_scenario_file(scenario: PathBuf, o: ScenarioOptions) -> Result<(), C
             "is required with a scenario (the output directory)",
         );
     };
-    mta::scenario_cmd::simulate_scenario(&mta::scenario_cmd::ScenarioArgs {
+    let result = mta::scenario_cmd::simulate_scenario(&mta::scenario_cmd::ScenarioArgs {
         scenario,
         overrides: o.set,
-        out,
+        out: out.clone(),
         quiet: o.quiet,
-    })
-    .map(|_| ())
+    });
+    if o.json && matches!(result, Ok(_) | Err(CliError::Interrupted { .. })) {
+        // The summary just written (complete or marked interrupted), on one line.
+        let path = out.join("summary.json");
+        let text = read(&path)?;
+        let summary: serde_json::Value =
+            serde_json::from_str(&text).map_err(|source| CliError::Json { path, source })?;
+        println!("{summary}");
+    }
+    result.map(|_| ())
 }
 
 /// `mta simulate MODEL.urdf`: the fixed-base tree under gravity, CSV rows as it goes.
@@ -410,6 +436,13 @@ fn simulate_urdf(model: &Path, args: &SimulateArgs) -> Result<(), CliError> {
             });
         }
     };
+    if args.json && args.out.is_none() {
+        return Err(CliError::Argument {
+            option: "--json",
+            value: String::new(),
+            reason: "needs --out FILE with a URDF model (the CSV would share standard output)",
+        });
+    }
     let rate = positive("--rate", args.rate.unwrap_or(100.0))?;
     let rtol = positive("--rtol", args.rtol.unwrap_or(1e-10))?;
     let method = match &args.method {
@@ -493,10 +526,22 @@ fn simulate_urdf(model: &Path, args: &SimulateArgs) -> Result<(), CliError> {
     // stopped because of it).
     let written = csv.finish();
     written.map_err(io_err)?;
-    result.map_err(|source| CliError::Simulation {
+    let summary = result.map_err(|source| CliError::Simulation {
         path: model.to_path_buf(),
         source,
     })?;
+    if args.json {
+        let json = serde_json::json!({
+            "out": out_name,
+            "rows": rows,
+            "t_end": last_t,
+            "interrupted": interrupted,
+            "accepted_steps": summary.stats.accepted,
+            "rejected_steps": summary.stats.rejected,
+            "rhs_evals": summary.stats.rhs_evals,
+        });
+        println!("{json}");
+    }
     if interrupted {
         return Err(CliError::Interrupted {
             t: last_t.unwrap_or(initial.t),
@@ -546,11 +591,14 @@ fn main() -> ExitCode {
         cli.command,
         Command::Reproduce { .. } | Command::Simulate { .. } | Command::Sweep(_)
     );
-    if long_running {
-        if let Err(e) = mta::interrupt::install() {
-            // Not fatal: Ctrl-C then ends the tool at once (rows written so far stay whole).
-            eprintln!("mta: warning: interruptions not handled: {e}");
-        }
+    let handler = if long_running {
+        mta::interrupt::install()
+    } else {
+        Ok(())
+    };
+    if let Err(e) = handler {
+        // Not fatal: Ctrl-C then ends the tool at once (rows written so far stay whole).
+        eprintln!("mta: warning: interruptions not handled: {e}");
     }
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,

@@ -120,6 +120,7 @@ fn scenario_keeps_its_rows_and_marks_the_summary() {
         "run.duration=600",
         "--out",
         out.to_str().unwrap(),
+        "--json",
     ]);
     // 200 rows: one simulated second, well before the 600 s end.
     wait_until(&mut child, "rows", || lines(&csv) > 200);
@@ -150,6 +151,10 @@ fn scenario_keeps_its_rows_and_marks_the_summary() {
     assert_eq!(run["rows"].as_u64(), Some(n as u64));
     assert!(summary["headline"].is_object());
     assert!(!out.join("summary.json.tmp").exists());
+    // `--json`: the same summary on stdout, one line.
+    let printed: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(printed, summary);
+    assert_eq!(o.stdout.iter().filter(|&&c| c == b'\n').count(), 1);
 }
 
 #[test]
@@ -163,6 +168,7 @@ fn urdf_simulation_keeps_its_rows() {
         "1e6",
         "--out",
         csv.to_str().unwrap(),
+        "--json",
     ]);
     wait_until(&mut child, "rows", || lines(&csv) > 50);
     let o = interrupt(child);
@@ -173,6 +179,11 @@ fn urdf_simulation_keeps_its_rows() {
     assert_eq!(header.last().map(String::as_str), Some("energy"));
     assert_eq!(data.len(), n);
     assert_eq!(data.last().unwrap()[0], t);
+    // `--json`: the summary on stdout says so too.
+    let summary: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(summary["interrupted"], Value::Bool(true));
+    assert_eq!(summary["rows"].as_u64(), Some(n as u64));
+    assert_eq!(summary["t_end"].as_f64(), Some(t));
     // The passive chain conserves its energy: the rows kept are those of a sound run
     // (dop853 at rtol 1e-10; the drift bound is generous, the point is completeness).
     let e0 = data[0][header.len() - 1];
