@@ -10,11 +10,21 @@
 //!   - [`Dop853`]: Dormand–Prince 8(5,3), adaptive, 7th-order continuous extension;
 //!   - [`Rk4`]: classical fixed-step Runge–Kutta, cubic Hermite dense output;
 //!   - [`Radau5`]: Radau IIA of order 5 for stiff problems (3 stages, simplified
-//!     Newton iteration, finite-difference Jacobian), collocation dense output.
+//!     Newton iteration, finite-difference Jacobian), collocation dense output;
+//!   - [`Fallback`]: one method until it finds the problem stiff, another from there
+//!     (DOPRI5 then RADAU5 is `Method::Auto` of the simulation layer).
 //! * **The driver** ([`Simulation`]) runs a stepper from $t_0$ to $t_\text{end}$,
 //!   samples the solution at $t_k = t_0 + k/\text{rate}$ through dense output, locates
 //!   events (zero crossings of $g(t, y)$), reports progress, stops on conditions and
 //!   lets the caller modify the state after an accepted step.
+//!
+//! # Stiffness detection
+//!
+//! [`Dopri5`] and [`Dop853`] estimate $h\lambda$ on every accepted step from two stages
+//! that share the time $t+h$ and stop with [`IntegrateError::Stiff`] once
+//! [`Settings::stiff_detection`] (default 15) steps lay beyond the stability boundary
+//! (3.25, resp. 6.1), unless 6 non-stiff steps came in between: the test of Hairer's codes
+//! (Hairer–Wanner II, section IV.2), in the weighted error norm.
 //!
 //! Every work buffer is allocated when a stepper is constructed; [`Stepper::step`]
 //! does not allocate (an error value allocates its copy of the last good state).
