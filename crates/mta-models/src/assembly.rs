@@ -20,8 +20,8 @@
 use std::sync::Arc;
 
 use appell::{
-    BodyId, DrivenJoint, Inertia, JointKind, JointSpringDamper, Model, ModelBuilder, ModelError,
-    Plane, PointVelocity, RollingContact, State, TimeFunction, Transform, Vec3, WORLD,
+    BodyId, Direction, DrivenJoint, Inertia, JointKind, JointSpringDamper, Model, ModelBuilder,
+    ModelError, Plane, PointVelocity, RollingContact, State, TimeFunction, Transform, Vec3, WORLD,
 };
 
 use crate::drive::{DrivelineLock, SpeedGovernor};
@@ -102,6 +102,17 @@ impl Assembly {
     pub fn build(
         config: &AssemblyConfig,
         terrain: Arc<dyn HeightField>,
+    ) -> Result<Self, ModelError> {
+        Self::build_with(config, terrain, false)
+    }
+
+    /// [`Assembly::build`], `parked`: with the brakes on, i.e. the tractor's forward motion
+    /// and its (and the sower's free) wheel spins held by constraints, for the static
+    /// equilibrium on sloped ground, where slip-based tyre forces vanish at rest.
+    fn build_with(
+        config: &AssemblyConfig,
+        terrain: Arc<dyn HeightField>,
+        parked: bool,
     ) -> Result<Self, ModelError> {
         let t = &config.tractor;
         let mut b = ModelBuilder::new();
@@ -306,6 +317,34 @@ impl Assembly {
             }
             Driveline::Coupled => t.driveline_lock,
         };
+        if parked {
+            b.constraint(PointVelocity::new(
+                "park_x",
+                "front",
+                Vec3::zeros(),
+                Direction::World(Vec3::x()),
+            ));
+            let held = match t.driveline {
+                Driveline::Rigid => &driven[..1],
+                Driveline::Coupled => &driven[..],
+            };
+            let free_sower = config
+                .sower
+                .as_ref()
+                .is_some_and(|s| s.wheel_spin == WheelSpin::Dynamic);
+            let sower_spins: Vec<String> = if free_sower {
+                SOWER_WHEELS.iter().map(|w| format!("spin_{w}")).collect()
+            } else {
+                Vec::new()
+            };
+            for j in held.iter().chain(&sower_spins) {
+                b.constraint(DrivenJoint::new(
+                    format!("brake_{j}"),
+                    j.as_str(),
+                    TimeFunction::constant(0.0),
+                ));
+            }
+        }
         let governor = SpeedGovernor::new(
             "governor",
             "front",
@@ -398,16 +437,28 @@ impl Assembly {
     }
 
     /// Static equilibrium at rest, starting from the coordinates `q0`: the same machine built
-    /// with the working speed 0 (governor target and feed-forward 0, no draft) on the same
-    /// terrain, solved by [`crate::modes::equilibrium`] for the coordinates that have a
-    /// stiffness at rest (front height, roll, pitch, the oscillation pin and the hitch's roll
-    /// and pitch). Horizontal position, heading, ψ and the hitch yaw stay as in `q0`.
+    /// with the working speed 0 (governor target and feed-forward 0, no draft) and parked
+    /// (forward motion and wheel spins held, as brakes would: on sloped ground the tyres'
+    /// slip-based forces vanish at rest and nothing else holds it) on the same terrain, solved
+    /// by [`crate::modes::equilibrium`] for the coordinates that have a stiffness at rest
+    /// (front height, roll, pitch, the oscillation pin and the hitch's roll and pitch).
+    /// Horizontal position, heading, ψ and the hitch yaw stay as in `q0`. With
+    /// [`LateralModel::MagicFormula`] nothing holds the machine sideways on a cross slope and
+    /// the solve may fail.
     pub fn settle(&self, q0: &[f64]) -> Result<Vec<f64>, crate::modes::ModesError> {
-        let mut config = self.config.clone();
-        config.speed = 0.0;
-        let rest = Assembly::build(&config, Arc::clone(&self.terrain))?;
+        let rest = self.parked()?;
         let (q, _) = crate::modes::equilibrium(&rest.model, q0, &self.stiff_coordinates())?;
         Ok(q)
+    }
+
+    /// The same machine at rest with the brakes on, on the same terrain: working speed 0
+    /// (governor target and feed-forward 0, no draft), the front half-frame's forward motion
+    /// and the wheel spins held by constraints (`park_x`, `brake_spin_*`). Its coordinates are
+    /// this assembly's; the statics of [`Assembly::settle`] are solved on it.
+    pub fn parked(&self) -> Result<Assembly, ModelError> {
+        let mut config = self.config.clone();
+        config.speed = 0.0;
+        Assembly::build_with(&config, Arc::clone(&self.terrain), true)
     }
 
     /// The coordinates with a stiffness at rest, as [`Assembly::settle`] solves for them. The

@@ -297,9 +297,16 @@ fn seedbed_run() -> &'static SeedbedRun {
 #[test]
 fn straight_running_on_the_seedbed_keeps_yaw_small() {
     let run = seedbed_run();
+    // After the start transient (the run's 2 s settle window): the machine starts from its
+    // static equilibrium on the uneven ground, tilted, with the sower's heading 0, and the
+    // sower's axle edge first turns it by the roll change of the first wheel passes.
+    let settled = |r: &&Vec<f64>| r[0] >= 2.0;
     let max_of = |name: &str| {
         let k = col(&run.cols, name);
-        run.rows.iter().fold(0.0f64, |m, r| m.max(r[k].abs()))
+        run.rows
+            .iter()
+            .filter(settled)
+            .fold(0.0f64, |m, r| m.max(r[k].abs()))
     };
     let tractor_yaw = max_of("front.yaw").max(max_of("rear.yaw"));
     let sower_yaw = max_of("sower.yaw");
@@ -690,4 +697,103 @@ fn magic_formula_peaks_at_mu_fz() {
             m.force(x_peak, fz)
         );
     }
+}
+
+// ---------------------------------------------------------------------------------------
+// Driveline, towed wheels, initial state
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn rigid_driveline_turns_the_four_wheels_together() {
+    // The preset's driveline is a constraint u_fl = u_fr = u_rl = u_rr on the spin joints'
+    // rates relative to their half-frames; on the seedbed the four wheels see different
+    // ground, so any leak of the constraint would show. The `omega` columns are those rates.
+    let run = seedbed_run();
+    let wheels = ["fl", "fr", "rl", "rr"];
+    let idx: Vec<usize> = wheels
+        .iter()
+        .map(|w| col(&run.cols, &format!("wheel.{w}.omega")))
+        .collect();
+    let mut worst: f64 = 0.0;
+    for r in &run.rows {
+        for &k in &idx[1..] {
+            worst = worst.max((r[k] - r[idx[0]]).abs() / r[idx[0]].abs());
+        }
+    }
+    println!("rigid driveline: max relative spin difference {worst:e}");
+    // u = G v + g holds the rows to rounding at every evaluation.
+    assert!(worst < 1e-12, "{worst:e}");
+    // The free (coupled) driveline lets them differ over the same field.
+    let mut cfg = config(true, SPEED);
+    cfg.tractor.driveline = mta_models::params::Driveline::Coupled;
+    let field: Arc<dyn HeightField> =
+        Arc::new(PaperField::Seedbed.two_track(cfg.tractor.track).unwrap());
+    let (a, s) = build(&cfg, Arc::clone(&field));
+    let (cols, rows) = rows(&a, &s, 2.0, 100.0);
+    let (fl, rr) = (col(&cols, "wheel.fl.omega"), col(&cols, "wheel.rr.omega"));
+    let spread = rows
+        .iter()
+        .map(|r| (r[fl] - r[rr]).abs())
+        .fold(0.0, f64::max);
+    println!("coupled driveline: max |omega_fl - omega_rr| {spread:e} rad/s");
+    assert!(spread > 1e-4, "{spread:e}");
+}
+
+#[test]
+fn towed_sower_wheels_roll_without_slip_at_their_design_radius() {
+    // With `wheel_spin = "rolling"` each support wheel's material point at the design radius
+    // below its centre has no horizontal longitudinal velocity: omega_abs r_e = e1 . v_C,
+    // with omega_abs the wheel's absolute angular velocity about its axle.
+    let cfg = config(true, SPEED);
+    let r_e = cfg.sower.as_ref().unwrap().axle_height;
+    let field: Arc<dyn HeightField> =
+        Arc::new(PaperField::Seedbed.two_track(cfg.tractor.track).unwrap());
+    let (a, s) = build(&cfg, field);
+    let sower_wheels = &a.wheels[4..];
+    let mut worst: f64 = 0.0;
+    simulate_ws(&a, &s, 2.0, 100.0, 1e-6, |ws, _t, _u| {
+        for &w in sower_wheels {
+            let pose = ws.pose(w);
+            let axis = pose.rotation * Vec3::y();
+            let e1 = axis.cross(&Vec3::z()).normalize();
+            let vc = ws.point_velocity(w, &pose.translation);
+            let omega = ws.angular_velocity_world(w).dot(&axis);
+            worst = worst.max((omega * r_e - e1.dot(&vc)).abs());
+        }
+    });
+    println!("rolling sower wheels: max |omega r_e - v_x| {worst:e} m/s");
+    assert!(worst < 1e-12, "{worst:e}");
+}
+
+#[test]
+fn initial_state_is_the_static_equilibrium_on_rough_ground() {
+    // On the ploughed field (the wheels on different heights and slopes) the initial state must
+    // leave no pseudo-acceleration in the parked machine (brakes on: forward motion and spins
+    // held, since slip-based tyre forces vanish at rest): the tyres and the soil carry the
+    // weight where the machine stands. The design geometry starts off equilibrium by the
+    // roughness under the wheels.
+    let cfg = config(true, SPEED);
+    let field: Arc<dyn HeightField> =
+        Arc::new(PaperField::Ploughed.two_track(cfg.tractor.track).unwrap());
+    let (a, s) = build(&cfg, Arc::clone(&field));
+    let parked = a.parked().unwrap();
+    let accel = |q: &[f64]| {
+        let mut ws = Workspace::new(&parked.model);
+        appell::reduced::choose_partition(&parked.model, &mut ws, 0.0, q).unwrap();
+        let v0 = vec![0.0; parked.model.nv()];
+        reduced_dynamics(&parked.model, &mut ws, 0.0, q, &v0, None)
+            .unwrap()
+            .amax()
+    };
+    let settled = accel(&s.q);
+    let raw = accel(&a.design_state(&*field).unwrap().q);
+    println!("initial pseudo-accelerations (parked): settled {settled:e}, design geometry {raw:e}");
+    // The solve's tolerance is 1e-10 on the largest pseudo-acceleration (modes::equilibrium).
+    assert!(settled <= 1e-8, "{settled:e}");
+    assert!(raw > 1e3 * settled.max(1e-12));
+    // Moving at the working speed from there.
+    let mut ws = Workspace::new(&a.model);
+    appell::reduced::velocities_from_pseudo(&a.model, &mut ws, 0.0, &s.q, &s.v).unwrap();
+    let vx = ws.u_full()[a.model.u_index("front.vx").unwrap()];
+    assert!((vx - SPEED).abs() < 1e-12, "{vx}");
 }
