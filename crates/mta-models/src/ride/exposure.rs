@@ -78,7 +78,7 @@ pub fn running_rms(aw: &[f64], sample_rate: f64, tau: f64) -> Result<Vec<f64>> {
     let mut sum = 0.0;
     for i in 0..aw.len() {
         // Recompute exactly every window length to bound round-off drift.
-        if i >= w && (i - w) % w == 0 {
+        if i >= w && (i - w).is_multiple_of(w) {
             sum = kahan_sum(aw[i + 1 - w..i].iter().map(|v| v * v));
         } else if i >= w {
             sum -= aw[i - w] * aw[i - w];

@@ -449,7 +449,7 @@ pub fn weight_in_frequency_domain(
         *c *= h;
     }
     spec[0].im = 0.0;
-    if n % 2 == 0 {
+    if n.is_multiple_of(2) {
         spec[nbins - 1].im = 0.0;
     }
     let mut out = inv.make_output_vec();
