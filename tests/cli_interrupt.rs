@@ -50,9 +50,14 @@ fn wait_until(child: &mut Child, what: &str, mut ready: impl FnMut() -> bool) {
 
 /// Sends SIGINT and collects the output.
 fn interrupt(child: Child) -> Output {
+    signal(child, libc::SIGINT)
+}
+
+/// Sends `sig` and collects the output.
+fn signal(child: Child, sig: libc::c_int) -> Output {
     let pid = libc::pid_t::try_from(child.id()).unwrap();
     // SAFETY: kill(2) on our own child's pid, which has not been reaped yet.
-    assert_eq!(unsafe { libc::kill(pid, libc::SIGINT) }, 0);
+    assert_eq!(unsafe { libc::kill(pid, sig) }, 0);
     child.wait_with_output().unwrap()
 }
 
@@ -155,6 +160,34 @@ fn scenario_keeps_its_rows_and_marks_the_summary() {
     let printed: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(printed, summary);
     assert_eq!(o.stdout.iter().filter(|&&c| c == b'\n').count(), 1);
+}
+
+/// SIGTERM (what a scheduler sends before killing a job) is handled like Ctrl-C.
+#[test]
+fn sigterm_is_an_interruption_too() {
+    let dir = temp_dir("sigterm");
+    let out = dir.join("run");
+    let csv = out.join("timeseries.csv");
+    let mut child = spawn(&[
+        "simulate",
+        "scenarios/tractor-seedbed.toml",
+        "--set",
+        "run.duration=600",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    wait_until(&mut child, "rows", || lines(&csv) > 200);
+    let o = signal(child, libc::SIGTERM);
+    assert_eq!(o.status.code(), Some(130), "{o:?}");
+    let (t, n, _) = parse_interrupted(&last_line(&o.stderr));
+    // --quiet: the interruption line is the only one.
+    assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1);
+    let (_, data) = rows(&csv);
+    assert_eq!(data.len(), n);
+    let run = &json(&out.join("summary.json"))["run"];
+    assert_eq!(run["interrupted"], Value::Bool(true));
+    assert_eq!(run["t_end_reached"].as_f64(), Some(t));
 }
 
 #[test]
