@@ -10,7 +10,12 @@ use mta::state_file::StateFile;
 
 /// Dynamics of machine-tractor assemblies.
 #[derive(Parser)]
-#[command(name = "mta", version, about)]
+#[command(
+    name = "mta",
+    version,
+    about,
+    after_help = "Each command's --help ends with examples (run from the repository root)."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -40,10 +45,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Simulate the passive motion of a URDF tree under gravity (fixed base, no joint
-    /// torques) and write it as CSV: `t`, `q.<joint>`…, `v.<joint>`…, `energy`.
+    /// Simulate a scenario of the assembly (`.toml`: DIR/timeseries.csv and
+    /// DIR/summary.json), or the passive motion of a URDF tree under gravity (CSV).
     ///
-    /// Rows at exactly t = k/rate. Rows are flushed one by one: if the integration fails,
+    /// A URDF tree (fixed base, no joint torques) is written as CSV: `t`, `q.<joint>`…,
+    /// `v.<joint>`…, `energy`. Rows at exactly t = k/rate. Rows are flushed one by one: if the integration fails,
     /// what was written stays complete, the error (with its time) goes to stderr and the
     /// exit status is 2.
     ///
