@@ -73,8 +73,8 @@ enum Command {
         /// Output samples per second [default: 100].
         #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
         rate: Option<f64>,
-        /// Integration method: dop853, dopri5, radau5, rk4 (fixed step 1/(10 rate))
-        /// [default: dop853].
+        /// Integration method: dop853, dopri5, radau5, rk4 (fixed step 1/(10 rate)), auto
+        /// (dopri5, switching to radau5 when the problem is found stiff) [default: dop853].
         #[arg(long, value_name = "NAME")]
         method: Option<String>,
         /// Relative tolerance; the absolute tolerance is the same [default: 1e-10].
@@ -456,7 +456,7 @@ fn simulate_urdf(model: &Path, args: &SimulateArgs) -> Result<(), CliError> {
         Some(name) => Method::from_name(name).ok_or_else(|| CliError::Argument {
             option: "--method",
             value: name.clone(),
-            reason: "unknown method (expected dop853, dopri5, radau5 or rk4)",
+            reason: "unknown method (expected dop853, dopri5, radau5, rk4 or auto)",
         })?,
     };
     let m = appell::urdf::parse_urdf(&read(model)?, appell::urdf::RootJoint::Fixed).map_err(
