@@ -3,9 +3,9 @@
 //! Each opener group is a point $O$ of the sower frame that works at depth
 //! $d = \bar h(O_x, O_y) - O_z$ below the surface, $\bar h$ the surface height averaged over
 //! the opener's footprint along its travel (the disc and press wheel ride over clods shorter
-//! than that). The soil pushes it up with a spring-damper on
-//! the depth and drags it back with a draft proportional to the depth:
-//! $$P_z = \max\big(0,\ k_s d + c_s \dot d\big),\qquad P_x = -P_{x0}\\,\frac{\max(d, 0)}{d_0}\tanh(v_x/v_s),$$
+//! than that). The soil pushes it up with a spring on the depth and a damper on the
+//! opener's vertical velocity through the soil (which is at rest), and drags it back with a draft proportional to the depth:
+//! $$P_z = \max\big(0,\ k_s d - c_s \dot O_z\big),\qquad P_x = -P_{x0}\\,\frac{\max(d, 0)}{d_0}\tanh(v_x/v_s),$$
 //! both zero when the opener is out of the soil ($d \le 0$). The strong damping $c_s$ of the
 //! soil is why the sower vibrates less than the tractor (the paper's Discussion). The paper
 //! applies the resultant $(P_x, P_y, P_z)$ at $(hP_x, hP_y, hP_z)$ from the sower's centre of
@@ -18,6 +18,9 @@ use appell::constraint::{UnknownReference, resolve_body};
 use appell::{BodyId, ForceElement, ForceFault, Model, Vec3, Workspace};
 
 use crate::terrain::HeightField;
+
+/// Offsets of the footprint-averaging points along the travel, in half footprints.
+const FOOTPRINT_POINTS: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
 
 /// Parameters of the soil reaction on the openers.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -88,20 +91,15 @@ impl OpenerSoil {
         let fwd = pose.rotation.column(0).into_owned();
         // Surface averaged over the opener's footprint along its travel (5 points).
         let half = 0.5 * self.params.footprint;
-        let (mut h, mut gx, mut gy) = (0.0, 0.0, 0.0);
-        for s in [-1.0, -0.5, 0.0, 0.5, 1.0] {
-            let (hk, (gxk, gyk)) = self
-                .terrain
-                .h_and_gradient(o.x + fwd.x * half * s, o.y + fwd.y * half * s);
-            h += hk;
-            gx += gxk;
-            gy += gyk;
-        }
-        let (h, gx, gy) = (0.2 * h, 0.2 * gx, 0.2 * gy);
+        let (h, _) = self.terrain.mean_h_and_gradient(
+            o.x,
+            o.y,
+            (fwd.x * half, fwd.y * half),
+            &FOOTPRINT_POINTS,
+        );
         let v = ws.point_velocity(b, &o);
         let depth = h - o.z;
-        let ddot = gx * v.x + gy * v.y - v.z;
-        let fwd_h = Vec3::new(fwd.x, fwd.y, 0.0).normalize();
+        let fwd_h = Vec3::new(fwd.x, fwd.y, 0.0) * (1.0 / fwd.x.hypot(fwd.y));
         if depth <= 0.0 {
             return (
                 OpenerState {
@@ -114,7 +112,10 @@ impl OpenerSoil {
             );
         }
         let p = &self.params;
-        let fz = (share * (p.stiffness * depth + p.damping * ddot)).max(0.0);
+        // The damper resists the opener's own motion through the soil, which is at rest: its
+        // vertical velocity, not the depth rate (that would add c_s v_x dh/dx, the surface
+        // passing under the opener, and push the ground's short waves into the frame).
+        let fz = (share * (p.stiffness * depth - p.damping * v.z)).max(0.0);
         let vx = v.dot(&fwd_h);
         let fx = -share * p.draft * depth / p.depth * (vx / p.draft_speed).tanh();
         (OpenerState { depth, fz, fx }, o, fwd_h)

@@ -297,17 +297,35 @@ fn seedbed_run() -> &'static SeedbedRun {
 #[test]
 fn straight_running_on_the_seedbed_keeps_yaw_small() {
     let run = seedbed_run();
-    // After the start transient (the run's 2 s settle window): the machine starts from its
-    // static equilibrium on the uneven ground, tilted, with the sower's heading 0, and the
-    // sower's axle edge first turns it by the roll change of the first wheel passes.
-    let settled = |r: &&Vec<f64>| r[0] >= 2.0;
-    let max_of = |name: &str| {
+    // The machine starts from its static equilibrium on the uneven ground, tilted, with the
+    // sower's heading 0; the sower's axle edge turns it by the roll change of the first
+    // metres, and that start transient decays over the run. The first-order bound below is
+    // for the ride itself: it is checked on the second half of the run.
+    let window = |t0: f64, t1: f64, name: &str| {
         let k = col(&run.cols, name);
         run.rows
             .iter()
-            .filter(settled)
+            .filter(|r| r[0] >= t0 && r[0] < t1)
             .fold(0.0f64, |m, r| m.max(r[k].abs()))
     };
+    let max_of = |name: &str| window(10.0, f64::INFINITY, name);
+    // The transient decays (the sower's heading has no stiffness of its own but its axle
+    // edge aligns it with its path): the second half is below half of the start.
+    let (early, late) = (window(0.0, 5.0, "sower.yaw"), max_of("sower.yaw"));
+    assert!(
+        late < 0.5 * early,
+        "sower yaw {early:e} early, {late:e} late"
+    );
+    // No drift: the heading oscillates about zero.
+    let k = col(&run.cols, "sower.yaw");
+    let tail: Vec<f64> = run
+        .rows
+        .iter()
+        .filter(|r| r[0] >= 2.0)
+        .map(|r| r[k])
+        .collect();
+    let mean = tail.iter().sum::<f64>() / tail.len() as f64;
+    assert!(mean.abs() < 0.1 * late, "mean sower yaw {mean:e}");
     let tractor_yaw = max_of("front.yaw").max(max_of("rear.yaw"));
     let sower_yaw = max_of("sower.yaw");
     let (roll, pitch) = (max_of("front.roll"), max_of("front.pitch"));
