@@ -282,6 +282,9 @@ fn bench_assembly_core(c: &mut Criterion) {
     reduced_dynamics(m, &mut ws, t, q, v, None).expect("rhs");
     let u = ws.u_full().as_slice().to_vec();
 
+    if std::env::var_os("MTA_BENCH_PIECES").is_some() {
+        pieces_table(m, &mut ws, t, q, v, &u);
+    }
     let mut g = c.benchmark_group("assembly_core");
     configure(&mut g);
     g.bench_function("positions", |b| {
@@ -319,6 +322,93 @@ fn bench_assembly_core(c: &mut Criterion) {
         })
     });
     g.finish();
+}
+
+/// Minimum wall time of `f` (s) over 1 ms batches filling about 0.5 s: robust on a loaded
+/// machine, for A/B comparisons of the pieces.
+fn min_time(mut f: impl FnMut()) -> f64 {
+    let start = std::time::Instant::now();
+    f();
+    let once = start.elapsed().as_secs_f64().max(1e-9);
+    let batch = ((1e-3 / once) as usize).max(1);
+    (0..500)
+        .map(|_| {
+            let t = std::time::Instant::now();
+            for _ in 0..batch {
+                f();
+            }
+            t.elapsed().as_secs_f64() / batch as f64
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// `MTA_BENCH_PIECES=1`: the `assembly_core` pieces by [`min_time`], as a table.
+fn pieces_table(m: &Model, ws: &mut Workspace, t: f64, q: &[f64], v: &[f64], u: &[f64]) {
+    use appell::reduced::{reduced_dynamics, velocities_from_pseudo};
+    let mut tau = vec![0.0; m.nu()];
+    let rows: [(&str, f64); 7] = [
+        (
+            "positions",
+            min_time(|| kinematics::update_positions(m, ws, black_box(q)).expect("q")),
+        ),
+        (
+            "velocities_from_pseudo",
+            min_time(|| velocities_from_pseudo(m, ws, t, black_box(q), black_box(v)).expect("u")),
+        ),
+        (
+            "update_velocities",
+            min_time(|| kinematics::update_velocities(m, ws, black_box(u)).expect("u")),
+        ),
+        (
+            "crba",
+            min_time(|| {
+                black_box(dynamics::crba(m, ws)[(0, 0)]);
+            }),
+        ),
+        (
+            "bias_current",
+            min_time(|| {
+                black_box(dynamics::bias_current(m, ws)[0]);
+            }),
+        ),
+        (
+            "force_elements",
+            min_time(|| {
+                ws.clear_external_forces();
+                tau.fill(0.0);
+                for f in m.force_elements() {
+                    f.apply(m, ws, t, black_box(q), black_box(u), &mut tau)
+                        .expect("force");
+                }
+                black_box(tau[0]);
+            }),
+        ),
+        (
+            "reduced_dynamics",
+            min_time(|| {
+                black_box(
+                    reduced_dynamics(m, ws, t, black_box(q), black_box(v), None).expect("rhs")[0],
+                );
+            }),
+        ),
+    ];
+    println!(
+        "assembly: nu {}, constraint rows {}, nv {}, bodies {}, {} force elements",
+        m.nu(),
+        m.n_constraint_rows(),
+        m.nv(),
+        m.n_bodies(),
+        m.force_elements().len()
+    );
+    println!("| assembly_core piece | min (ns) |");
+    println!("|---|---|");
+    for (name, x) in rows {
+        println!("| {name} | {:.0} |", x * 1e9);
+    }
+    println!(
+        "| core = reduced_dynamics - force_elements | {:.0} |",
+        (rows[6].1 - rows[5].1) * 1e9
+    );
 }
 
 criterion_group!(benches, bench_core, bench_assembly_core);

@@ -41,7 +41,11 @@ pub(crate) struct Reduced {
     pub row_owner: Vec<usize>,
     pub indep: Vec<usize>,
     pub dep: Vec<usize>,
-    pub lu: DMatrix<f64>,
+    /// Row-major $m \times (m + n_v + 1)$: $[A_d \;\; -A_i \;\; b]$ (columns in the
+    /// partition's order) eliminated in place by [`factor`](Self::factor): the LU factors of
+    /// $A_d$ (multipliers below the diagonal), then, after [`form_g`](Self::form_g), the
+    /// dependent rows of $G$ and $g$ (row $r$ for `dep[r]`).
+    pub aug: Vec<f64>,
     pub piv: Vec<usize>,
     pub work: DMatrix<f64>,
     pub work_b: DVector<f64>,
@@ -49,9 +53,6 @@ pub(crate) struct Reduced {
     pub cols: Vec<usize>,
     pub gmat: DMatrix<f64>,
     pub gvec: DVector<f64>,
-    /// $[-A_d^{-1} A_i \\;\\; A_d^{-1} b]$ row-major ($m \times (n_v + 1)$): row $r$ holds the
-    /// dependent velocity `dep[r]`'s row of $G$, then its entry of $g$.
-    pub gd: Vec<f64>,
     pub w: DVector<f64>,
     pub u: DVector<f64>,
     pub udot: DVector<f64>,
@@ -82,7 +83,7 @@ impl Reduced {
             row_owner,
             indep: (0..nv).collect(),
             dep: (nv..nu).collect(),
-            lu: DMatrix::zeros(m, m),
+            aug: vec![0.0; m * (m + nv + 1)],
             piv: vec![0; m],
             work: DMatrix::zeros(m, nu),
             work_b: DVector::zeros(m),
@@ -90,7 +91,6 @@ impl Reduced {
             cols: vec![0; nu],
             gmat: DMatrix::zeros(nu, nv),
             gvec: DVector::zeros(nu),
-            gd: vec![0.0; m * (nv + 1)],
             w: DVector::zeros(nu),
             u: DVector::zeros(nu),
             udot: DVector::zeros(nu),
@@ -240,103 +240,105 @@ impl Reduced {
         self.indep.copy_from_slice(&indep);
     }
 
-    /// LU factorization with partial pivoting of $A_d$; the smallest pivot relative to the
-    /// largest entry of $A$, or `None` when singular.
+    /// Row stride of [`aug`](Self::aug).
+    fn stride(&self) -> usize {
+        self.m + self.indep.len() + 1
+    }
+
+    /// LU factorization with partial pivoting of $A_d$, by elimination on the rows of
+    /// $[A_d\;\; -A_i\;\; b]$ (which also runs the forward substitution of $G$ and $g$);
+    /// the smallest pivot relative to the largest entry of $A$, or `None` when singular.
     fn factor(&mut self) -> Option<f64> {
         let m = self.m;
-        for (r, row) in (0..m).enumerate() {
-            for (c, &col) in self.dep.iter().enumerate() {
-                self.lu[(r, c)] = self.a[(row, col)];
-            }
+        if m == 0 {
+            return Some(1.0);
         }
-        let scale = self
-            .a
-            .iter()
-            .fold(0.0f64, |s, x| s.max(x.abs()))
-            .max(f64::MIN_POSITIVE);
+        let st = self.stride();
+        let a = self.a.as_slice();
+        for (r, row) in self.aug.chunks_exact_mut(st).enumerate() {
+            let (ad, rest) = row.split_at_mut(m);
+            for (x, &col) in ad.iter_mut().zip(&self.dep) {
+                *x = a[col * m + r];
+            }
+            for (x, &col) in rest.iter_mut().zip(&self.indep) {
+                *x = -a[col * m + r];
+            }
+            rest[st - m - 1] = self.b[r];
+        }
+        let scale = max_abs(a).max(f64::MIN_POSITIVE);
+        let aug = &mut self.aug;
         let mut min_pivot = f64::INFINITY;
         for k in 0..m {
             let mut p = k;
             for r in k + 1..m {
-                if self.lu[(r, k)].abs() > self.lu[(p, k)].abs() {
+                if aug[r * st + k].abs() > aug[p * st + k].abs() {
                     p = r;
                 }
             }
             self.piv[k] = p;
             if p != k {
-                self.lu.swap_rows(k, p);
+                let (lo, hi) = aug.split_at_mut(p * st);
+                lo[k * st..k * st + st].swap_with_slice(&mut hi[..st]);
             }
-            let d = self.lu[(k, k)];
+            let d = aug[k * st + k];
             if d.abs() <= RANK_TOL * scale {
                 return None;
             }
             min_pivot = min_pivot.min(d.abs());
-            for r in k + 1..m {
-                let f = self.lu[(r, k)] / d;
-                self.lu[(r, k)] = f;
-                for c in k + 1..m {
-                    self.lu[(r, c)] -= f * self.lu[(k, c)];
+            let (top, bottom) = aug.split_at_mut((k + 1) * st);
+            let pivot = &top[k * st + k + 1..];
+            for row in bottom.chunks_exact_mut(st) {
+                let f = row[k] / d;
+                row[k] = f;
+                for (x, y) in row[k + 1..].iter_mut().zip(pivot) {
+                    *x -= f * y;
                 }
             }
         }
-        Some(if m == 0 { 1.0 } else { min_pivot / scale })
+        Some(min_pivot / scale)
     }
 
-    /// Solves $A_d X = Y$ in place for the row-major $m \times n$ block `y` (`n` = its
-    /// length / m): the pivots' row swaps, then forward and back substitution with the
-    /// factor of [`factor`](Self::factor), row operations over all right-hand sides at once.
-    fn solve_block(lu: &DMatrix<f64>, piv: &[usize], y: &mut [f64]) {
-        let m = piv.len();
-        if m == 0 {
-            return;
+    /// Solves $A_d x = y$ in place (y of length m) with the factors of
+    /// [`factor`](Self::factor).
+    fn solve(&self, y: &mut [f64]) {
+        let (m, st) = (self.m, self.stride());
+        let lu = &self.aug;
+        for (k, &p) in self.piv.iter().enumerate() {
+            y.swap(k, p);
         }
-        let n = y.len() / m;
-        let lu = lu.as_slice();
-        for (k, &p) in piv.iter().enumerate() {
-            if p != k {
-                let (lo, hi) = y.split_at_mut(p * n);
-                lo[k * n..k * n + n].swap_with_slice(&mut hi[..n]);
+        for i in 0..m {
+            let mut s = y[i];
+            for (l, yk) in lu[i * st..i * st + i].iter().zip(&y[..i]) {
+                s -= l * yk;
             }
-        }
-        for i in 1..m {
-            let (done, rest) = y.split_at_mut(i * n);
-            let yi = &mut rest[..n];
-            for (k, yk) in done.chunks_exact(n).enumerate() {
-                let f = lu[k * m + i];
-                for (x, z) in yi.iter_mut().zip(yk) {
-                    *x -= f * z;
-                }
-            }
+            y[i] = s;
         }
         for i in (0..m).rev() {
-            let (head, rest) = y.split_at_mut((i + 1) * n);
-            let yi = &mut head[i * n..];
-            for (k, yk) in rest.chunks_exact(n).enumerate() {
-                let f = lu[(i + 1 + k) * m + i];
-                for (x, z) in yi.iter_mut().zip(yk) {
-                    *x -= f * z;
-                }
+            let row = &lu[i * st..i * st + m];
+            let mut s = y[i];
+            for (u, yk) in row[i + 1..].iter().zip(&y[i + 1..m]) {
+                s -= u * yk;
             }
-            let d = lu[i * m + i];
-            for x in yi.iter_mut() {
-                *x /= d;
-            }
+            y[i] = s / row[i];
         }
     }
 
-    /// Forms $G$ and $g$ from the factorization: one block solve for the dependent rows
-    /// ([`gd`](Self::gd)), scattered into `gmat`, `gvec`.
+    /// Forms $G$ and $g$ from the factorization: back substitution on the right-hand sides
+    /// of [`aug`](Self::aug), scattered into `gmat`, `gvec`.
     fn form_g(&mut self) {
-        let (m, nv) = (self.m, self.indep.len());
-        let st = nv + 1;
-        let a = self.a.as_slice();
-        for (r, row) in self.gd.chunks_exact_mut(st).enumerate() {
-            for (x, &col) in row.iter_mut().zip(&self.indep) {
-                *x = -a[col * m + r];
+        let (m, nv, st) = (self.m, self.indep.len(), self.stride());
+        for i in (0..m).rev() {
+            let (head, tail) = self.aug.split_at_mut((i + 1) * st);
+            let (u, x) = head[i * st..].split_at_mut(m);
+            // x -= sum_{k > i} u_ik x_k, k ascending.
+            add_combination(x, m - i - 1, |t| {
+                (&tail[t * st + m..t * st + st], -u[i + 1 + t])
+            });
+            let d = u[i];
+            for xi in x.iter_mut() {
+                *xi /= d;
             }
-            row[nv] = self.b[r];
         }
-        Self::solve_block(&self.lu, &self.piv, &mut self.gd);
         self.gmat.fill(0.0);
         self.gvec.fill(0.0);
         let nu = self.gmat.nrows();
@@ -344,12 +346,64 @@ impl Reduced {
         for (j, &col) in self.indep.iter().enumerate() {
             g[j * nu + col] = 1.0;
         }
-        for (row, &d) in self.gd.chunks_exact(st).zip(&self.dep) {
+        for (r, &d) in self.dep.iter().enumerate() {
+            let row = &self.aug[r * st + m..r * st + st];
             for (j, &x) in row[..nv].iter().enumerate() {
                 g[j * nu + d] = x;
             }
             self.gvec[d] = row[nv];
         }
+    }
+}
+
+/// The dependent rows of $[G\;\; g]$ in [`Reduced::aug`] (row $r$: velocity `dep[r]`'s row
+/// of $G$, then its entry of $g$), after [`Reduced::form_g`]; `m` rows of stride `st`.
+fn g_rows(aug: &[f64], m: usize, st: usize) -> impl Iterator<Item = &[f64]> {
+    aug.chunks_exact(st.max(1)).map(move |row| &row[m..])
+}
+
+/// $\max_i |x_i|$ (0 when empty), four lanes at a time.
+fn max_abs(x: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let mut chunks = x.chunks_exact(4);
+    for c in &mut chunks {
+        for (a, v) in acc.iter_mut().zip(c) {
+            *a = a.max(v.abs());
+        }
+    }
+    let tail = chunks
+        .remainder()
+        .iter()
+        .fold(0.0f64, |s, v| s.max(v.abs()));
+    acc.iter().fold(tail, |s, &a| s.max(a))
+}
+
+/// `x[i] += c_0 v_0[i] + c_1 v_1[i] + ...` for the `n` terms `term(t)` = $(v_t, c_t)$, added
+/// in turn: four entries of `x` at a time stay in registers while the terms stream by
+/// (one pass over `x` instead of one per term).
+#[inline]
+fn add_combination<'a>(x: &mut [f64], n: usize, term: impl Fn(usize) -> (&'a [f64], f64)) {
+    let mut blocks = x.chunks_exact_mut(4);
+    let mut i0 = 0;
+    for blk in &mut blocks {
+        let mut acc = [blk[0], blk[1], blk[2], blk[3]];
+        for t in 0..n {
+            let (v, c) = term(t);
+            let v = &v[i0..i0 + 4];
+            for (a, vi) in acc.iter_mut().zip(v) {
+                *a += vi * c;
+            }
+        }
+        blk.copy_from_slice(&acc);
+        i0 += 4;
+    }
+    for (l, xi) in blocks.into_remainder().iter_mut().enumerate() {
+        let mut s = *xi;
+        for t in 0..n {
+            let (v, c) = term(t);
+            s += v[i0 + l] * c;
+        }
+        *xi = s;
     }
 }
 
@@ -441,7 +495,7 @@ pub fn velocities_from_pseudo(
     for (&col, &vj) in red.indep.iter().zip(v) {
         red.u[col] = vj;
     }
-    for (row, &d) in red.gd.chunks_exact(nv + 1).zip(&red.dep) {
+    for (row, &d) in g_rows(&red.aug, red.m, red.stride()).zip(&red.dep) {
         let mut s = row[nv];
         for (g, vj) in row[..nv].iter().zip(v) {
             s += g * vj;
@@ -498,12 +552,14 @@ fn reduced_with_u(
         }
         let red = &mut ws.red;
         red.w.fill(0.0);
-        let y = &mut red.tmp.as_mut_slice()[..m];
-        y.copy_from_slice(gamma.as_slice());
-        Reduced::solve_block(&red.lu, &red.piv, y);
-        for (&x, &d) in y.iter().zip(&red.dep) {
+        let mut y = std::mem::replace(&mut red.tmp, DVector::zeros(0));
+        let y_m = &mut y.as_mut_slice()[..m];
+        y_m.copy_from_slice(gamma.as_slice());
+        red.solve(y_m);
+        for (&x, &d) in y_m.iter().zip(&red.dep) {
             red.w[d] = x;
         }
+        red.tmp = y;
         red.gamma = gamma;
     }
     // Applied loads.
@@ -560,12 +616,10 @@ fn reduced_with_u(
     }
     // tmp -= M w; w is zero but on the dependent velocities.
     let ms = ws.mass.as_slice();
-    for &d in &red.dep {
-        let wd = red.w[d];
-        for (x, mk) in red.tmp.iter_mut().zip(&ms[d * nu..d * nu + nu]) {
-            *x -= mk * wd;
-        }
-    }
+    let (dep, w) = (&red.dep, &red.w);
+    add_combination(red.tmp.as_mut_slice(), dep.len(), |r| {
+        (&ms[dep[r] * nu..dep[r] * nu + nu], -w[dep[r]])
+    });
     project(&ws.mass, red);
     red.vdot.copy_from(&red.fred);
     // Factor the reduced mass matrix in the leading nv * nv of `chol` (mred stays readable).
@@ -578,7 +632,7 @@ fn reduced_with_u(
     for (&col, &x) in red.indep.iter().zip(red.vdot.iter()) {
         red.udot[col] = x;
     }
-    for (row, &d) in red.gd.chunks_exact(nv + 1).zip(&red.dep) {
+    for (row, &d) in g_rows(&red.aug, red.m, red.stride()).zip(&red.dep) {
         let mut s = red.w[d];
         for (g, x) in row[..nv].iter().zip(red.vdot.iter()) {
             s += g * x;
@@ -595,9 +649,9 @@ fn reduced_with_u(
 /// allocates nothing (a dense `gemm` of this size packs through a heap buffer).
 fn project(mass: &DMatrix<f64>, red: &mut Reduced) {
     let nu = mass.nrows();
-    let nv = red.indep.len();
-    let st = nv + 1;
-    let (ms, gd) = (mass.as_slice(), &red.gd);
+    let (m, nv, st) = (red.m, red.indep.len(), red.stride());
+    let (ms, gd) = (mass.as_slice(), &red.aug[m..]);
+    let dep = &red.dep;
     let mg = red.mg.as_mut_slice();
     // Column j of M G: M's column of the independent velocity plus the dependent columns
     // weighted by G's dependent rows.
@@ -605,12 +659,9 @@ fn project(mass: &DMatrix<f64>, red: &mut Reduced) {
         out.copy_from_slice(&ms[cj * nu..cj * nu + nu]);
     }
     for (j, out) in mg.chunks_exact_mut(nu).enumerate() {
-        for (r, &d) in red.dep.iter().enumerate() {
-            let g = gd[r * st + j];
-            for (o, x) in out.iter_mut().zip(&ms[d * nu..d * nu + nu]) {
-                *o += x * g;
-            }
-        }
+        add_combination(out, dep.len(), |r| {
+            (&ms[dep[r] * nu..dep[r] * nu + nu], gd[r * st + j])
+        });
     }
     let mr = red.mred.as_mut_slice();
     let tmp = red.tmp.as_slice();
