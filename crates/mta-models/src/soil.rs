@@ -99,7 +99,7 @@ impl OpenerSoil {
         );
         let v = ws.point_velocity(b, &o);
         let depth = h - o.z;
-        let fwd_h = Vec3::new(fwd.x, fwd.y, 0.0) * (1.0 / fwd.x.hypot(fwd.y));
+        let fwd_h = Vec3::new(fwd.x, fwd.y, 0.0) * (1.0 / (fwd.x * fwd.x + fwd.y * fwd.y).sqrt());
         if depth <= 0.0 {
             return (
                 OpenerState {

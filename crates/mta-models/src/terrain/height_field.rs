@@ -29,6 +29,31 @@ pub trait HeightField: Send + Sync + std::fmt::Debug {
         (self.h(x, y), self.gradient(x, y))
     }
 
+    /// Mean height and gradient over the points $(x + o\,d_x,\ y + o\,d_y)$ for the
+    /// offsets $o$ in `offsets` along the direction `d` (e.g. a tyre's contact patch or an
+    /// opener's footprint along its travel); `(0, (0, 0))` for no offsets. One call for all
+    /// points: behind a `dyn HeightField` the samples are then statically dispatched.
+    fn mean_h_and_gradient(
+        &self,
+        x: f64,
+        y: f64,
+        d: (f64, f64),
+        offsets: &[f64],
+    ) -> (f64, (f64, f64)) {
+        if offsets.is_empty() {
+            return (0.0, (0.0, 0.0));
+        }
+        let (mut h, mut gx, mut gy) = (0.0, 0.0, 0.0);
+        for &o in offsets {
+            let (hk, (gxk, gyk)) = self.h_and_gradient(x + o * d.0, y + o * d.1);
+            h += hk;
+            gx += gxk;
+            gy += gyk;
+        }
+        let w = 1.0 / offsets.len() as f64;
+        (w * h, (w * gx, w * gy))
+    }
+
     /// Unit upward surface normal
     /// $\mathbf n = (-h_x, -h_y, 1)/\sqrt{1 + h_x^2 + h_y^2}$.
     fn normal(&self, x: f64, y: f64) -> Vector3<f64> {
@@ -48,6 +73,15 @@ impl<T: HeightField + ?Sized> HeightField for Box<T> {
     fn h_and_gradient(&self, x: f64, y: f64) -> (f64, (f64, f64)) {
         (**self).h_and_gradient(x, y)
     }
+    fn mean_h_and_gradient(
+        &self,
+        x: f64,
+        y: f64,
+        d: (f64, f64),
+        offsets: &[f64],
+    ) -> (f64, (f64, f64)) {
+        (**self).mean_h_and_gradient(x, y, d, offsets)
+    }
 }
 
 impl<T: HeightField + ?Sized> HeightField for Arc<T> {
@@ -60,6 +94,15 @@ impl<T: HeightField + ?Sized> HeightField for Arc<T> {
     fn h_and_gradient(&self, x: f64, y: f64) -> (f64, (f64, f64)) {
         (**self).h_and_gradient(x, y)
     }
+    fn mean_h_and_gradient(
+        &self,
+        x: f64,
+        y: f64,
+        d: (f64, f64),
+        offsets: &[f64],
+    ) -> (f64, (f64, f64)) {
+        (**self).mean_h_and_gradient(x, y, d, offsets)
+    }
 }
 
 impl<T: HeightField + ?Sized> HeightField for &T {
@@ -71,5 +114,14 @@ impl<T: HeightField + ?Sized> HeightField for &T {
     }
     fn h_and_gradient(&self, x: f64, y: f64) -> (f64, (f64, f64)) {
         (**self).h_and_gradient(x, y)
+    }
+    fn mean_h_and_gradient(
+        &self,
+        x: f64,
+        y: f64,
+        d: (f64, f64),
+        offsets: &[f64],
+    ) -> (f64, (f64, f64)) {
+        (**self).mean_h_and_gradient(x, y, d, offsets)
     }
 }

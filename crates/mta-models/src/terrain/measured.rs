@@ -105,16 +105,16 @@ impl TwoTrackSamples {
                 }
                 vals[k] = v;
             }
-            if let Some(&prev) = out.distance.last() {
-                if vals[0] <= prev {
-                    return Err(TerrainError::NotIncreasing {
-                        path: path.clone(),
-                        line,
-                        index: cols[0] + 1,
-                        previous: prev,
-                        value: vals[0],
-                    });
-                }
+            if let Some(&prev) = out.distance.last()
+                && vals[0] <= prev
+            {
+                return Err(TerrainError::NotIncreasing {
+                    path: path.clone(),
+                    line,
+                    index: cols[0] + 1,
+                    previous: prev,
+                    value: vals[0],
+                });
             }
             out.distance.push(vals[0]);
             out.left.push(vals[1]);

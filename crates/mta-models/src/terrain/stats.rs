@@ -119,7 +119,7 @@ impl Periodogram {
         let mut psd = Vec::with_capacity(spectrum.len());
         let mut amplitude = Vec::with_capacity(spectrum.len());
         for (k, x) in spectrum.iter().enumerate() {
-            let edge = k == 0 || (n % 2 == 0 && k == n / 2);
+            let edge = k == 0 || (n.is_multiple_of(2) && k == n / 2);
             let fold = if edge { 1.0 } else { 2.0 };
             frequency.push(k as f64 / (nf * delta));
             psd.push(fold * x.norm_sqr() * delta / nf);

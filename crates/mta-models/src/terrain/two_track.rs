@@ -35,6 +35,8 @@ pub struct TwoTrack<L, R = L> {
     left: L,
     right: R,
     track: f64,
+    /// $1/b$, for the blend weight.
+    inv_track: f64,
     centre_y: f64,
     origin_x: f64,
 }
@@ -47,10 +49,12 @@ impl<L: LongitudinalProfile, R: LongitudinalProfile> TwoTrack<L, R> {
     /// [`TerrainError::InvalidParameter`] (field `track`) unless `track` is
     /// finite and positive.
     pub fn new(left: L, right: R, track: f64) -> Result<Self, TerrainError> {
+        let track = positive("track", track)?;
         Ok(Self {
             left,
             right,
-            track: positive("track", track)?,
+            track,
+            inv_track: 1.0 / track,
             centre_y: 0.0,
             origin_x: 0.0,
         })
@@ -156,13 +160,16 @@ impl<L: LongitudinalProfile, R: LongitudinalProfile> TwoTrack<L, R> {
     /// $y$.
     #[inline]
     fn weight(&self, y: f64) -> (f64, f64) {
-        let u = (y - (self.centre_y - 0.5 * self.track)) / self.track;
+        let u = (y - (self.centre_y - 0.5 * self.track)) * self.inv_track;
         if u <= 0.0 {
             (0.0, 0.0)
         } else if u >= 1.0 {
             (1.0, 0.0)
         } else {
-            (u * u * (3.0 - 2.0 * u), 6.0 * u * (1.0 - u) / self.track)
+            (
+                u * u * (3.0 - 2.0 * u),
+                6.0 * u * (1.0 - u) * self.inv_track,
+            )
         }
     }
 }

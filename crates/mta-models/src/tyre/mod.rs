@@ -197,8 +197,8 @@ impl Tyre {
         let c = pose.translation;
         let axis = pose.rotation.column(1).into_owned();
         let (h, gx, gy) = self.enveloped_ground(c.x, c.y, &axis);
-        let n = Vec3::new(-gx, -gy, 1.0).normalize();
-        let ex = axis.cross(&n).normalize();
+        let n = unit(Vec3::new(-gx, -gy, 1.0));
+        let ex = unit(axis.cross(&n));
         let ey = n.cross(&ex);
         let d = (c.z - h) * n.z;
         let contact = c - n * d;
@@ -239,7 +239,11 @@ impl Tyre {
             0.0
         };
         let limit = p.adhesion * fz;
-        let total = (pk * pk + fy * fy).sqrt();
+        let total = if fy == 0.0 {
+            pk.abs()
+        } else {
+            (pk * pk + fy * fy).sqrt()
+        };
         if total > limit {
             pk *= limit / total;
             fy *= limit / total;
@@ -259,22 +263,25 @@ impl Tyre {
     /// patch, so wavelengths below about twice the patch length are strongly attenuated.
     fn enveloped_ground(&self, x: f64, y: f64, axis: &Vec3) -> (f64, f64, f64) {
         let half = 0.5 * self.params.patch_length;
-        if half == 0.0 {
-            let (h, (gx, gy)) = self.terrain.h_and_gradient(x, y);
-            return (h, gx, gy);
-        }
-        let heading = Vec3::new(axis.y, -axis.x, 0.0).normalize();
-        let (mut h, mut gx, mut gy) = (0.0, 0.0, 0.0);
-        for s in [-1.0, -0.5, 0.0, 0.5, 1.0] {
-            let (hk, (gxk, gyk)) = self
-                .terrain
-                .h_and_gradient(x + heading.x * half * s, y + heading.y * half * s);
-            h += 0.2 * hk;
-            gx += 0.2 * gxk;
-            gy += 0.2 * gyk;
-        }
+        let (h, (gx, gy)) = if half == 0.0 {
+            self.terrain.h_and_gradient(x, y)
+        } else {
+            // Heading (axis × z, horizontal) scaled to half the patch.
+            let scale = half / (axis.x * axis.x + axis.y * axis.y).sqrt();
+            self.terrain
+                .mean_h_and_gradient(x, y, (axis.y * scale, -axis.x * scale), &PATCH_POINTS)
+        };
         (h, gx, gy)
     }
+}
+
+/// Offsets of the patch-averaging points along the heading, in half patch lengths.
+const PATCH_POINTS: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
+
+/// `v / |v|` with one division.
+#[inline]
+fn unit(v: Vec3) -> Vec3 {
+    v * (1.0 / v.norm())
 }
 
 impl ForceElement for Tyre {

@@ -72,6 +72,11 @@ impl SkidPolynomial {
     pub fn slope(&self, p: f64) -> f64 {
         self.a1 + p * (2.0 * self.a2 + p * (3.0 * self.a3 + p * 4.0 * self.a4))
     }
+    /// Second derivative $\mathrm d^2\delta/\mathrm dP^2$.
+    #[inline]
+    pub fn curvature(&self, p: f64) -> f64 {
+        2.0 * self.a2 + p * (6.0 * self.a3 + p * 12.0 * self.a4)
+    }
     /// The force at which the skid reaches `max_skid` (after [`check`](Self::check)).
     pub fn max_force(&self) -> f64 {
         self.invert(self.max_skid)
@@ -155,15 +160,24 @@ const INVERSE_TOLERANCE: f64 = 1e-12;
 /// tyre's every right-hand side): the exact inverse at 129 equally spaced skids on
 /// $[0, \delta_{max}]$ with its slope $\mathrm dP/\mathrm d\delta = 1/\delta^\prime(P)$, a cubic
 /// Hermite interpolant of them as the start, and Newton steps on $\delta(P) - \delta$ to
-/// $10^{-12}$ relative (one or two from that start). It returns what
+/// $10^{-12}$ relative. A step $s$ leaves an error of at most $C s^2$ with
+/// $C = \max|\delta^{\prime\prime}| / (2 \min \delta^\prime)$ on the working range (the
+/// quadratic convergence of Newton's method), so the iteration stops as soon as
+/// $4 C s^2$ (a safety factor of 4 over $C$ sampled at the nodes) is below the tolerance:
+/// one step from this start on the default polynomial. It returns what
 /// [`SkidPolynomial::invert`] returns (same tolerance), without that method's bracket search
 /// and iteration from scratch; if Newton does not settle in four steps (not seen for a
 /// monotone polynomial), it falls back to that method.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SkidInverse {
     poly: SkidPolynomial,
-    /// $\delta_{max}/N$.
+    /// $\delta_{max}/N$ and its inverse.
     step: f64,
+    inv_step: f64,
+    /// $1/F_{z0}$.
+    inv_load: f64,
+    /// $4 C$: four times the bound on $|\delta^{\prime\prime}|/(2\delta^\prime)$ at the nodes.
+    newton_factor: f64,
     /// $(P_j, \Delta\delta\\,\mathrm dP/\mathrm d\delta)$ at $\delta_j = j\\,\Delta\delta$.
     nodes: [[f64; 2]; INVERSE_INTERVALS + 1],
 }
@@ -173,11 +187,30 @@ impl SkidInverse {
     pub fn new(poly: SkidPolynomial) -> Self {
         let step = poly.max_skid / INVERSE_INTERVALS as f64;
         let mut nodes = [[0.0; 2]; INVERSE_INTERVALS + 1];
+        let (mut min_slope, mut max_curvature) = (f64::INFINITY, 0.0f64);
         for (j, node) in nodes.iter_mut().enumerate() {
             let p = poly.invert(j as f64 * step);
-            *node = [p, step / poly.slope(p)];
+            let slope = poly.slope(p);
+            *node = [p, step / slope];
+            min_slope = min_slope.min(slope);
+            max_curvature = max_curvature.max(poly.curvature(p).abs());
         }
-        Self { poly, step, nodes }
+        // A non-positive slope (a polynomial failing `check`) makes the factor infinite or
+        // NaN: every Newton step is then rejected and the reference iteration answers.
+        let newton_factor = 4.0 * max_curvature / (2.0 * min_slope);
+        let newton_factor = if newton_factor >= 0.0 {
+            newton_factor
+        } else {
+            f64::INFINITY
+        };
+        Self {
+            poly,
+            step,
+            inv_step: 1.0 / step,
+            inv_load: 1.0 / poly.reference_load,
+            newton_factor,
+            nodes,
+        }
     }
 
     /// The polynomial.
@@ -188,7 +221,7 @@ impl SkidInverse {
     /// The interpolated start for skid `delta` in $[0, \delta_{max}]$.
     #[inline]
     pub fn start(&self, delta: f64) -> f64 {
-        let u = (delta / self.step).clamp(0.0, INVERSE_INTERVALS as f64);
+        let u = (delta * self.inv_step).clamp(0.0, INVERSE_INTERVALS as f64);
         let i = (u as usize).min(INVERSE_INTERVALS - 1);
         let t = u - i as f64;
         let [p0, m0] = self.nodes[i];
@@ -218,7 +251,8 @@ impl SkidInverse {
         for n in 1..=4 {
             let step = (self.poly.skid(p) - delta) / self.poly.slope(p);
             p -= step;
-            if step.abs() <= INVERSE_TOLERANCE * p.abs().max(1.0) {
+            // Error left after this step: at most C step² (quadratic convergence).
+            if self.newton_factor * step * step <= INVERSE_TOLERANCE * p.abs().max(1.0) {
                 return Some((p, n));
             }
         }
@@ -229,7 +263,7 @@ impl SkidInverse {
     #[inline]
     pub fn force(&self, kappa: f64, load: f64) -> f64 {
         let d = kappa.abs().min(self.poly.max_skid);
-        kappa.signum() * self.invert(d) * load / self.poly.reference_load
+        kappa.signum() * self.invert(d) * (load * self.inv_load)
     }
 }
 
@@ -250,7 +284,7 @@ mod tests {
     }
 
     /// The prepared inverse agrees with the reference iteration to its tolerance and its
-    /// interpolated start is close enough that at most two Newton steps are needed.
+    /// interpolated start is close enough that one Newton step is enough.
     #[test]
     fn prepared_inverse_matches_the_reference_and_starts_close() {
         let s = SkidPolynomial::default();
@@ -269,7 +303,7 @@ mod tests {
             worst_start = worst_start.max((inv.start(d) - reference).abs() / reference.max(1.0));
         }
         // From a start within 1e-6 relative, one Newton step of this smooth, monotone
-        // polynomial (|δ''/2δ'| < 3e-4 per newton) leaves < 1e-12 and the second confirms it.
+        // polynomial (|δ''/2δ'| < 5e-4 per newton) leaves < 1e-12: one step is taken.
         assert!(worst_start < 1e-6, "start error {worst_start}");
         // Steps per inversion; a fallback to the reference iteration counts as usize::MAX.
         let steps = (0..=300)
@@ -278,10 +312,25 @@ mod tests {
                     .map_or(usize::MAX, |(_, n)| n)
             })
             .max();
-        assert_eq!(steps, Some(2));
+        assert_eq!(steps, Some(1));
         assert_eq!(inv.force(0.3, 2e4), inv.force(0.15, 2e4));
         assert_eq!(inv.force(-0.05, 2e4), -inv.force(0.05, 2e4));
         assert_eq!(inv.invert(0.0), 0.0);
+    }
+
+    #[test]
+    fn prepared_inverse_of_a_non_monotone_reading_defers_to_the_reference() {
+        // Slope negative beyond ~4.6 kN: the Newton bound is void, the reference answers.
+        let s = SkidPolynomial {
+            a3: -0.5e-12,
+            a4: 0.0,
+            ..Default::default()
+        };
+        let inv = SkidInverse::new(s);
+        assert_eq!(inv.newton_factor, f64::INFINITY);
+        for d in [0.001, 0.01, 0.02] {
+            assert_eq!(inv.invert(d), s.invert(d));
+        }
     }
 
     #[test]
