@@ -20,11 +20,12 @@
 //!
 //! # Stiffness detection
 //!
-//! [`Dopri5`] and [`Dop853`] estimate $h\lambda$ on every accepted step from two stages
-//! that share the time $t+h$ and stop with [`IntegrateError::Stiff`] once
-//! [`Settings::stiff_detection`] (default 15) steps lay beyond the stability boundary
-//! (3.25, resp. 6.1), unless 6 non-stiff steps came in between: the test of Hairer's codes
-//! (Hairer–Wanner II, section IV.2), in the weighted error norm.
+//! [`Dopri5`] and [`Dop853`] estimate $h\lambda$ on every 10th accepted step (on every
+//! step while stiff steps are being counted) from two stages that share the time $t+h$,
+//! and stop with [`IntegrateError::Stiff`] once [`Settings::stiff_detection`] (default 15)
+//! steps lay beyond the stability boundary (3.25, resp. 6.1), unless 6 non-stiff steps
+//! came in between: the test of Hairer's codes (Hairer–Wanner II, section IV.2), in the
+//! weighted error norm.
 //!
 //! Every work buffer is allocated when a stepper is constructed; [`Stepper::step`]
 //! does not allocate (an error value allocates its copy of the last good state).

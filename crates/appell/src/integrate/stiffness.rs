@@ -17,14 +17,19 @@
 //!   the components: with the Euclidean norm, $\ddot x = -2500 x$ (eigenvalues $\pm 50i$,
 //!   not stiff) at tolerance $10^{-3}$ gave $h\lambda \approx 18$ with DOP853 because
 //!   $\\|J d\\| / \\|d\\|$ reaches $2500$ along $x$; the weighted estimate is $h \cdot 50$;
-//! * every accepted step is tested (their codes test only from step
-//!   $j \cdot \mathrm{NSTIFF}$, default 1000, on), at a cost of about $8n$ flops against
-//!   the six or more right-hand-side evaluations of a step.
+//! * the test runs on every 10th accepted step and, once a stiff step has been seen, on
+//!   every step until 6 non-stiff ones clear the count (their codes: every
+//!   $\mathrm{NSTIFF}$-th step, default 1000), so that a stiff run stops after a few dozen
+//!   steps while a non-stiff one pays a tenth of the test's $\approx 10n$ flops per step.
 
 use super::common::Tols;
 
 /// Consecutive non-stiff steps that clear the stiff count (HNW's codes).
 const NONSTIFF_RESET: usize = 6;
+
+/// While no stiff step is counted, the test runs on every `TEST_EVERY`-th accepted step
+/// (HNW's `NSTIFF`).
+pub(crate) const TEST_EVERY: usize = 10;
 
 /// Default number of stiff steps before the problem is declared stiff (HNW's codes).
 pub(crate) const DEFAULT_STIFF_STEPS: usize = 15;
@@ -38,6 +43,8 @@ pub(crate) struct Detector {
     boundary: f64,
     stiff: usize,
     nonstiff: usize,
+    /// Accepted steps seen.
+    accepted: usize,
 }
 
 /// What the detector concluded after a step.
@@ -58,6 +65,7 @@ impl Detector {
             boundary,
             stiff: 0,
             nonstiff: 0,
+            accepted: 0,
         }
     }
 
@@ -65,6 +73,7 @@ impl Detector {
     pub fn clear(&mut self) {
         self.stiff = 0;
         self.nonstiff = 0;
+        self.accepted = 0;
     }
 
     /// Feeds an accepted step of size `h` from `y` to `y_new` whose stages
@@ -83,6 +92,10 @@ impl Detector {
         f_hat: &[f64],
     ) -> Option<Verdict> {
         let limit = self.limit?;
+        self.accepted += 1;
+        if self.stiff == 0 && !self.accepted.is_multiple_of(TEST_EVERY) {
+            return None;
+        }
         let mut num = 0.0;
         let mut den = 0.0;
         for i in 0..y_new.len() {

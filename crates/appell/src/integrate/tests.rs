@@ -2,7 +2,7 @@
 //! stiffness detection of the explicit methods and the [`Fallback`] stepper.
 
 use super::common::Tols;
-use super::stiffness::Detector;
+use super::stiffness::{Detector, TEST_EVERY};
 use super::*;
 use std::convert::Infallible;
 
@@ -94,14 +94,23 @@ fn feed(d: &mut Detector, h_lambda: f64) -> bool {
 #[test]
 fn detector_counts_as_hnw() {
     let mut d = Detector::new(Some(15), 3.25);
-    // 14 stiff steps, 5 non-stiff (not enough to clear), 1 stiff: the 15th stiff step fires.
+    // Untested steps: only every TEST_EVERY-th one is looked at while nothing is counted.
+    assert!((1..TEST_EVERY).all(|_| !feed(&mut d, 1e6)));
+    // 14 stiff steps (the first at the tested step), 5 non-stiff (not enough to clear),
+    // 1 stiff: the 15th stiff step fires.
     assert!((0..14).all(|_| !feed(&mut d, 3.3)));
     assert!((0..5).all(|_| !feed(&mut d, 1.0)));
     assert!(feed(&mut d, 3.3));
-    // 14 stiff and 6 non-stiff clear the count: 15 more stiff steps are needed.
+    // 14 stiff and 6 non-stiff clear the count: 15 more stiff steps are needed, counted
+    // from the next tested step (the 2 TEST_EVERY-th).
     d.clear();
+    assert!((1..TEST_EVERY).all(|_| !feed(&mut d, 3.0)));
     assert!((0..14).all(|_| !feed(&mut d, 4.0)));
     assert!((0..6).all(|_| !feed(&mut d, 3.25)));
+    assert!((0..14).all(|_| !feed(&mut d, 4.0)));
+    assert!(feed(&mut d, 4.0));
+    d.clear();
+    assert!((1..2 * TEST_EVERY).all(|_| !feed(&mut d, 3.0)));
     assert!((0..14).all(|_| !feed(&mut d, 4.0)));
     assert!(feed(&mut d, 4.0));
     // Off: never fires.
