@@ -290,6 +290,11 @@ impl Reduced {
             for row in bottom.chunks_exact_mut(st) {
                 let f = row[k] / d;
                 row[k] = f;
+                // Rows of a driven joint or a driveline lock are mostly zero: nothing to do
+                // (up to the sign of zero entries).
+                if f == 0.0 {
+                    continue;
+                }
                 for (x, y) in row[k + 1..].iter_mut().zip(pivot) {
                     *x -= f * y;
                 }
@@ -380,7 +385,8 @@ fn max_abs(x: &[f64]) -> f64 {
 
 /// `x[i] += c_0 v_0[i] + c_1 v_1[i] + ...` for the `n` terms `term(t)` = $(v_t, c_t)$, added
 /// in turn: four entries of `x` at a time stay in registers while the terms stream by
-/// (one pass over `x` instead of one per term).
+/// (one pass over `x` instead of one per term). Terms with $c_t = 0$ are skipped ($G$ and
+/// the factors of $A_d$ are sparse), which changes at most the sign of a zero.
 #[inline]
 fn add_combination<'a>(x: &mut [f64], n: usize, term: impl Fn(usize) -> (&'a [f64], f64)) {
     let mut blocks = x.chunks_exact_mut(4);
@@ -389,6 +395,9 @@ fn add_combination<'a>(x: &mut [f64], n: usize, term: impl Fn(usize) -> (&'a [f6
         let mut acc = [blk[0], blk[1], blk[2], blk[3]];
         for t in 0..n {
             let (v, c) = term(t);
+            if c == 0.0 {
+                continue;
+            }
             let v = &v[i0..i0 + 4];
             for (a, vi) in acc.iter_mut().zip(v) {
                 *a += vi * c;
@@ -401,7 +410,9 @@ fn add_combination<'a>(x: &mut [f64], n: usize, term: impl Fn(usize) -> (&'a [f6
         let mut s = *xi;
         for t in 0..n {
             let (v, c) = term(t);
-            s += v[i0 + l] * c;
+            if c != 0.0 {
+                s += v[i0 + l] * c;
+            }
         }
         *xi = s;
     }
