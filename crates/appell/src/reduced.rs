@@ -57,6 +57,7 @@ pub(crate) struct Reduced {
     pub u: DVector<f64>,
     pub udot: DVector<f64>,
     pub tau: DVector<f64>,
+    /// $M G$, row-major in the buffer ($n_u$ rows of $n_v$).
     pub mg: DMatrix<f64>,
     pub mred: DMatrix<f64>,
     pub fred: DVector<f64>,
@@ -655,38 +656,49 @@ fn reduced_with_u(
 
 /// $\tilde M = G^T M G$ (into `mred`, via `mg` = $M G$) and $\tilde F = G^T$ `tmp` (into
 /// `fred`), using the structure of $G$: its row of an independent velocity is a unit row,
-/// only the $m$ dependent rows ([`Reduced::gd`]) are dense. Costs $O(n_u n_v (1 + m))$
-/// instead of the dense $O(n_u^2 n_v)$, on contiguous columns of $M$ and $M G$, and
+/// only the $m$ dependent rows (in [`Reduced::aug`]) are dense. Costs $O(n_u n_v (1 + m))$
+/// instead of the dense $O(n_u^2 n_v)$, on contiguous columns of $M$ and rows of $M G$, and
 /// allocates nothing (a dense `gemm` of this size packs through a heap buffer).
 fn project(mass: &DMatrix<f64>, red: &mut Reduced) {
     let nu = mass.nrows();
     let (m, nv, st) = (red.m, red.indep.len(), red.stride());
-    let (ms, gd) = (mass.as_slice(), &red.aug[m..]);
-    let dep = &red.dep;
-    let mg = red.mg.as_mut_slice();
-    // Column j of M G: M's column of the independent velocity plus the dependent columns
-    // weighted by G's dependent rows.
-    for (out, &cj) in mg.chunks_exact_mut(nu).zip(&red.indep) {
-        out.copy_from_slice(&ms[cj * nu..cj * nu + nu]);
+    if nv == 0 {
+        return;
     }
-    for (j, out) in mg.chunks_exact_mut(nu).enumerate() {
-        add_combination(out, dep.len(), |r| {
-            (&ms[dep[r] * nu..dep[r] * nu + nu], gd[r * st + j])
+    let (ms, gd) = (mass.as_slice(), &red.aug[m..]);
+    let (dep, indep) = (&red.dep, &red.indep);
+    // M G, row-major (row i: n_v entries): (M G)_ij = M_{i,c_j} + sum_r M_{i,d_r} G_{d_r,j},
+    // with M_{i,k} = M_{k,i} read down column i (M is exactly symmetric) and G's dependent
+    // rows contiguous, so each row is one combination of G's rows.
+    let mg = red.mg.as_mut_slice();
+    for (i, row) in mg.chunks_exact_mut(nv).enumerate() {
+        let mcol = &ms[i * nu..i * nu + nu];
+        for (x, &cj) in row.iter_mut().zip(indep) {
+            *x = mcol[cj];
+        }
+        add_combination(row, dep.len(), |r| (&gd[r * st..r * st + nv], mcol[dep[r]]));
+    }
+    // G^T (M G) by rows: row i is (M G)'s row c_i plus its dependent rows weighted by
+    // G_{d_r,i}; the lower triangle is kept and mirrored, so the result is exactly symmetric.
+    let mr = red.mred.as_mut_slice();
+    for (i, &ci) in indep.iter().enumerate() {
+        let row = &mut mr[i * nv..i * nv + nv];
+        row.copy_from_slice(&mg[ci * nv..ci * nv + nv]);
+        add_combination(row, dep.len(), |r| {
+            (&mg[dep[r] * nv..dep[r] * nv + nv], gd[r * st + i])
         });
     }
-    let mr = red.mred.as_mut_slice();
-    let tmp = red.tmp.as_slice();
-    for (i, &ci) in red.indep.iter().enumerate() {
-        for (j, col) in mg.chunks_exact(nu).take(i + 1).enumerate() {
-            let mut s = col[ci];
-            for (r, &d) in red.dep.iter().enumerate() {
-                s += gd[r * st + i] * col[d];
-            }
-            mr[j * nv + i] = s;
-            mr[i * nv + j] = s;
+    // Stored column-major, row i above is column i; its entries j <= i are the original
+    // lower-triangle sums: mirror them over the others.
+    for i in 0..nv {
+        for j in 0..i {
+            mr[j * nv + i] = mr[i * nv + j];
         }
+    }
+    let tmp = red.tmp.as_slice();
+    for (i, &ci) in indep.iter().enumerate() {
         let mut f = tmp[ci];
-        for (r, &d) in red.dep.iter().enumerate() {
+        for (r, &d) in dep.iter().enumerate() {
             f += gd[r * st + i] * tmp[d];
         }
         red.fred[i] = f;
