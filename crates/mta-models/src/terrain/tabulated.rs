@@ -148,9 +148,15 @@ impl<P: LongitudinalProfile> TabulatedProfile<P> {
         3f64.sqrt() / 216.0 * self.spacing.powi(3) * m4.abs()
     }
 
+    #[cold]
+    #[inline(never)]
+    fn exact_h_and_slope(&self, s: f64) -> (f64, f64) {
+        self.exact.h_and_slope(s)
+    }
+
     /// Interval index and local coordinate $t \in [0, 1)$, `None` outside the table (and for
     /// NaN).
-    #[inline]
+    #[inline(always)]
     fn locate(&self, s: f64) -> Option<(usize, f64)> {
         let n = self.segments as f64;
         let mut u = (s - self.start) * self.inv_spacing;
@@ -167,7 +173,7 @@ impl<P: LongitudinalProfile> TabulatedProfile<P> {
     }
 
     /// The Hermite cubic on interval `i` at `t`: height and slope.
-    #[inline]
+    #[inline(always)]
     fn interpolate(&self, i: usize, t: f64) -> (f64, f64) {
         let [h0, m0] = self.nodes[i];
         let [h1, m1] = self.nodes[i + 1];
@@ -203,11 +209,13 @@ impl<P: LongitudinalProfile> LongitudinalProfile for TabulatedProfile<P> {
         self.h_and_slope(s).1
     }
 
-    #[inline]
+    /// Inlined into the callers' sampling loops (the lookup is a few flops); the exact
+    /// profile outside the table stays out of line.
+    #[inline(always)]
     fn h_and_slope(&self, s: f64) -> (f64, f64) {
         match self.locate(s) {
             Some((i, t)) => self.interpolate(i, t),
-            None => self.exact.h_and_slope(s),
+            None => self.exact_h_and_slope(s),
         }
     }
 }
