@@ -536,9 +536,13 @@ fn simulate_urdf(model: &Path, args: &SimulateArgs) -> Result<(), CliError> {
         path: model.to_path_buf(),
         source,
     })?;
+    if let Some(switch) = &summary.switch {
+        eprintln!("mta: {switch}");
+    }
     if args.json {
         let json = serde_json::json!({
             "out": out_name,
+            "switch": summary.switch.as_ref().map(mta::scenario_cmd::switch_json),
             "rows": rows,
             "t_end": last_t,
             "interrupted": interrupted,

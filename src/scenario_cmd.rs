@@ -126,6 +126,10 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
         path: args.scenario.clone(),
         source,
     })?;
+    // A warning, not progress: printed even with --quiet.
+    if let Some(switch) = &summary.switch {
+        eprintln!("mta: {switch}");
+    }
 
     let figures = headline(&series, resolved.settle());
     let json = serde_json::json!({
@@ -142,6 +146,7 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
             "wall_time": started.elapsed().as_secs_f64(),
             "interrupted": interrupted,
             "t_end_reached": last_t,
+            "switch": summary.switch.as_ref().map(switch_json),
         },
         "columns": columns,
     });
@@ -184,4 +189,14 @@ fn describe(s: &ResolvedScenario) -> String {
         s.run.speed,
         s.tractor.articulation_angle
     )
+}
+
+/// `{"t", "from", "to"}` of an automatic method switch, method names in lowercase as a
+/// scenario's `run.method`.
+pub fn switch_json(s: &appell::integrate::MethodSwitch) -> serde_json::Value {
+    serde_json::json!({
+        "t": s.t,
+        "from": s.from.to_ascii_lowercase(),
+        "to": s.to.to_ascii_lowercase(),
+    })
 }

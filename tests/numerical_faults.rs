@@ -281,7 +281,6 @@ fn very_stiff_tyres_auto_switches_and_completes() {
 /// The switch message of the command line: `mta: stiff at t = T: switched from dopri5 to
 /// radau5`, at the time DOPRI5 alone stops.
 #[test]
-#[ignore = "needs the CLI to print RunSummary::switch (src/scenario_cmd.rs)"]
 fn very_stiff_tyres_auto_reports_the_switch() {
     let sets = stiff_tyres("auto");
     let sets: Vec<&str> = sets.iter().map(String::as_str).collect();

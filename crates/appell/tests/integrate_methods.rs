@@ -235,7 +235,14 @@ fn stiff_van_der_pol_radau_vs_dopri5() {
     // Relaxation oscillation of period ~ (3 - 2 ln 2) mu = 1614: x(3000) ~ -1.5.
     assert!((y[0] + 1.51).abs() < 0.02, "{y:?}");
     // The explicit method cannot do it in 20 times as many steps.
-    let mut ex = Dopri5::new(2, s.max_steps(20 * stats.accepted)).unwrap();
+    // (Stiffness detection off: this checks that it cannot, not that it notices.)
+    let mut ex = Dopri5::new(
+        2,
+        s.clone()
+            .max_steps(20 * stats.accepted)
+            .stiff_detection(None),
+    )
+    .unwrap();
     let sys = &mut VanDerPol(mu);
     ex.init(sys, 0.0, &[2.0, 0.0]).unwrap();
     let r = loop {
@@ -251,6 +258,20 @@ fn stiff_van_der_pol_radau_vs_dopri5() {
             assert!(t < t_end && y.len() == 2);
         }
         other => panic!("expected TooManySteps, got {other:?}"),
+    }
+    // With the stiffness test on (the default), DOPRI5 says so early instead.
+    let mut ex = Dopri5::new(2, s).unwrap();
+    ex.init(sys, 0.0, &[2.0, 0.0]).unwrap();
+    let r = loop {
+        match ex.step(sys, t_end) {
+            Ok(()) if ex.t() == t_end => break Ok(()),
+            Ok(()) => {}
+            Err(e) => break Err(e),
+        }
+    };
+    match r {
+        Err(IntegrateError::Stiff { t, .. }) => assert!(t < 0.1, "stiff at t = {t}"),
+        other => panic!("expected Stiff, got {other:?}"),
     }
 }
 

@@ -99,7 +99,8 @@ pub struct RunSection {
     pub duration: f64,
     /// Output samples per second, Hz.
     pub sample_rate: f64,
-    /// Integration method (`dopri5`, `dop853`, `radau5`, `rk4`).
+    /// Integration method (`dopri5`, `dop853`, `radau5`, `rk4`, `auto`: DOPRI5 that continues
+    /// with Radau IIA if it detects stiffness).
     pub method: Method,
     /// Relative tolerance.
     pub rtol: f64,
@@ -407,7 +408,14 @@ impl Scenario {
 
         // Field.
         let field = field(ctx, self.field.as_ref(), tractor.track, base)?;
-        let stretch = run_stretch(&run, &tractor, sower.as_ref());
+        let stretch = run_stretch(
+            &AssemblyConfig {
+                tractor,
+                sower,
+                speed: run.speed,
+            },
+            run.duration,
+        );
         let terrain: Arc<dyn HeightField> = Arc::from(
             field
                 .build_for(Path::new(""), stretch)
@@ -479,27 +487,26 @@ fn section<T: serde::de::DeserializeOwned>(
     merge::typed(ctx, prefix, reference, &merged)
 }
 
-/// The stretch of ground, $x$ in metres, that the run's wheels and openers sample: their
-/// span at the start (design frame = world frame at $t = 0$), extended forward by 1.25 times
-/// `speed` × `duration` (the governor's overshoot and skid) and by 2 m either way. Tables of
-/// the field cover it ([`TerrainConfig::build_for`]); a machine that leaves it (e.g. on a
-/// circle) samples the exact field there, only more slowly.
-fn run_stretch(
-    run: &RunSection,
-    tractor: &TractorParams,
-    sower: Option<&SowerParams>,
-) -> std::ops::Range<f64> {
+/// The stretch of ground, $x$ in metres, that a run of `duration` seconds of the assembly
+/// `config` samples with its wheels and openers: their span at the start (design frame =
+/// world frame at $t = 0$), extended forward by 1.25 times speed × duration (the governor's
+/// overshoot and skid) and by 2 m either way. Tables of the field cover it
+/// ([`TerrainConfig::build_for`],
+/// [`PaperField::two_track_tabulated`](crate::terrain::PaperField::two_track_tabulated)); a
+/// machine that leaves it (e.g. on a circle) samples the exact field there, only more slowly.
+pub fn run_stretch(config: &AssemblyConfig, duration: f64) -> std::ops::Range<f64> {
     const MARGIN: f64 = 2.0;
     const TRAVEL: f64 = 1.25;
+    let tractor = &config.tractor;
     let patch = 0.5 * tractor.tyre.patch_length;
     let (mut lo, mut hi) = (-tractor.rear_axle - patch, tractor.front_axle + patch);
-    if let Some(s) = sower {
+    if let Some(s) = &config.sower {
         let patch = 0.5 * s.tyre.patch_length;
         let foot = 0.5 * s.soil.footprint;
         lo = lo.min(s.wheel_x - patch).min(s.opener_x - foot);
         hi = hi.max(s.wheel_x + patch).max(s.opener_x + foot);
     }
-    lo - MARGIN..hi + TRAVEL * run.speed.abs() * run.duration + MARGIN
+    lo - MARGIN..hi + TRAVEL * config.speed.abs() * duration + MARGIN
 }
 
 const FIELD_KINDS: [&str; 5] = ["flat", "paper-seedbed", "paper-ploughed", "iso8608", "csv"];
