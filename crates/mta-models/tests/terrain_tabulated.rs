@@ -9,7 +9,7 @@
 use std::f64::consts::TAU;
 use std::path::Path;
 
-use mta_models::scenario::Scenario;
+use mta_models::scenario::{Scenario, run_stretch};
 use mta_models::terrain::paper_fields::{PERIOD, TABLE_HEIGHT_TOLERANCE, TABLE_SLOPE_TOLERANCE};
 use mta_models::terrain::{
     HarmonicProfile, HeightField, Iso8608Class, LongitudinalProfile, PaperField, SpatialHarmonic,
@@ -268,4 +268,12 @@ fn a_scenario_tabulates_the_stretch_its_run_covers() {
         differs |= h != he;
     }
     assert!(differs && eh <= TABLE_HEIGHT_TOLERANCE, "{eh}");
+    // The stretch: from 2 m behind the openers' footprint to 2 m beyond the front patch
+    // after 1.25 x 56 m of travel.
+    let r = run_stretch(&s.assembly_config(), s.run.duration);
+    let behind = (sower.opener_x - 0.5 * sower.soil.footprint)
+        .min(sower.wheel_x - 0.5 * sower.tyre.patch_length);
+    assert!((r.start - (behind - 2.0)).abs() < 1e-12, "{r:?}");
+    let ahead = s.tractor.front_axle + 0.5 * s.tractor.tyre.patch_length;
+    assert!((r.end - (ahead + 1.25 * 56.0 + 2.0)).abs() < 1e-9, "{r:?}");
 }
