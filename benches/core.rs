@@ -17,6 +17,8 @@
 //! `velocities_from_pseudo` (positions, $A$, $b$, $G$, $g$, $u$), `update_velocities`,
 //! `crba`, `bias_current`, `force_elements` (the model crate's loads alone) and
 //! `reduced_dynamics` (everything). The core's share is `reduced_dynamics` − `force_elements`.
+//! `MTA_BENCH_PIECES=1` also prints the pieces as a table of minimum times over 1 ms batches
+//! (robust on a loaded machine; `cargo bench --bench core -- none` skips criterion's runs).
 //!
 //! Every call's inputs and outputs go through [`black_box`]. Run with
 //! `RUSTFLAGS="-C target-cpu=native" cargo bench --bench core` to match Pinocchio's

@@ -41,7 +41,7 @@ pub(crate) struct Reduced {
     pub row_owner: Vec<usize>,
     pub indep: Vec<usize>,
     pub dep: Vec<usize>,
-    /// Row-major $m \times (m + n_v + 1)$: $[A_d \;\; -A_i \;\; b]$ (columns in the
+    /// Row-major $m \times (m + n_v + 1)$: $[A_d \\;\\; -A_i \\;\\; b]$ (columns in the
     /// partition's order) eliminated in place by [`factor`](Self::factor): the LU factors of
     /// $A_d$ (multipliers below the diagonal), then, after [`form_g`](Self::form_g), the
     /// dependent rows of $G$ and $g$ (row $r$ for `dep[r]`).
@@ -247,7 +247,7 @@ impl Reduced {
     }
 
     /// LU factorization with partial pivoting of $A_d$, by elimination on the rows of
-    /// $[A_d\;\; -A_i\;\; b]$ (which also runs the forward substitution of $G$ and $g$);
+    /// $[A_d\\;\\; -A_i\\;\\; b]$ (which also runs the forward substitution of $G$ and $g$);
     /// the smallest pivot relative to the largest entry of $A$, or `None` when singular.
     fn factor(&mut self) -> Option<f64> {
         let m = self.m;
@@ -362,7 +362,7 @@ impl Reduced {
     }
 }
 
-/// The dependent rows of $[G\;\; g]$ in [`Reduced::aug`] (row $r$: velocity `dep[r]`'s row
+/// The dependent rows of $[G\\;\\; g]$ in [`Reduced::aug`] (row $r$: velocity `dep[r]`'s row
 /// of $G$, then its entry of $g$), after [`Reduced::form_g`]; `m` rows of stride `st`.
 fn g_rows(aug: &[f64], m: usize, st: usize) -> impl Iterator<Item = &[f64]> {
     aug.chunks_exact(st.max(1)).map(move |row| &row[m..])
