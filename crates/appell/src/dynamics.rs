@@ -98,19 +98,16 @@ pub fn crba<'w>(model: &Model, ws: &'w mut Workspace) -> &'w nalgebra::DMatrix<f
                 let anc = &model.bodies[a];
                 let ja = &anc.joint;
                 let l0 = if a < chain_len { 0 } else { ja.u_index };
-                let l1 = ja.u_index + ja.nu();
-                // Column k's entries l0..l1 are contiguous; the mirrored row entries stride nu.
-                let cols = jac[6 * l0..6 * l1].chunks_exact(6);
-                for (c, mkl) in cols.zip(&mut mass[k * nu + l0..k * nu + l1]) {
-                    *mkl = c[0] * f[0]
+                for l in l0..ja.u_index + ja.nu() {
+                    let c = &jac[6 * l..6 * l + 6];
+                    let mlk = c[0] * f[0]
                         + c[1] * f[1]
                         + c[2] * f[2]
                         + c[3] * f[3]
                         + c[4] * f[4]
                         + c[5] * f[5];
-                }
-                for l in l0..l1 {
-                    mass[l * nu + k] = mass[k * nu + l];
+                    mass[k * nu + l] = mlk;
+                    mass[l * nu + k] = mlk;
                 }
                 match anc.parent {
                     Some(p) if a >= chain_len => a = p.0,
