@@ -6,6 +6,8 @@
 //! $|h - p| \le \Delta s^4 M_4/384$ and $|h' - p'| \le \sqrt3\,\Delta s^3 M_4/216$, with
 //! $M_4 \le \sum_k |A_k| (2\pi n_k)^4$.
 
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::f64::consts::TAU;
 use std::path::Path;
 
@@ -15,6 +17,25 @@ use mta_models::terrain::{
     HarmonicProfile, HeightField, Iso8608Class, LongitudinalProfile, PaperField, SpatialHarmonic,
     TabulatedProfile, TerrainConfig, TerrainError,
 };
+
+/// Counts this thread's allocations (per thread: the harness's other tests are not counted).
+struct Counting;
+thread_local! {
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
 
 /// Largest height and slope differences between `table` and its exact profile at `n` points
 /// spread irregularly over `[a, b)` (a golden-ratio sequence: no alignment with the grid).
@@ -276,4 +297,56 @@ fn a_scenario_tabulates_the_stretch_its_run_covers() {
     assert!((r.start - (behind - 2.0)).abs() < 1e-12, "{r:?}");
     let ahead = s.tractor.front_axle + 0.5 * s.tractor.tyre.patch_length;
     assert!((r.end - (ahead + 1.25 * 56.0 + 2.0)).abs() < 1e-9, "{r:?}");
+}
+
+#[test]
+fn tabulated_evaluation_is_allocation_free() {
+    let range = -10.0..40.0;
+    let fields: Vec<Box<dyn HeightField>> = vec![
+        Box::new(
+            PaperField::Seedbed
+                .two_track_tabulated(1.86, range.clone())
+                .unwrap(),
+        ),
+        Box::new(
+            PaperField::Ploughed
+                .two_track_tabulated(1.86, 0.0..PERIOD)
+                .unwrap(),
+        ),
+        TerrainConfig::PaperSeedbed { track: 1.86 }
+            .build_for(Path::new(""), range)
+            .unwrap(),
+    ];
+    let before = ALLOCS.with(Cell::get);
+    let mut acc = 0.0;
+    for f in &fields {
+        // Inside and outside the table (the exact fallback), on and between the tracks.
+        for j in 0..2000 {
+            let (x, y) = (j as f64 * 0.037 - 20.0, (j % 13) as f64 * 0.3 - 2.0);
+            let (h, (gx, gy)) = f.h_and_gradient(x, y);
+            let (hm, _) = f.mean_h_and_gradient(x, y, (0.1, 0.01), &[-1.0, 0.0, 1.0]);
+            acc += h + gx + gy + hm + f.h(x, y) + f.normal(x, y).z;
+        }
+    }
+    let after = ALLOCS.with(Cell::get);
+    assert!(acc.is_finite());
+    assert_eq!(after, before, "tabulated height-field evaluation allocated");
+}
+
+#[test]
+fn mean_over_points_is_the_mean_of_the_samples() {
+    // The default method against the samples taken one by one (reference: the definition).
+    let f = PaperField::Seedbed.two_track(1.86).unwrap();
+    let (x, y, d) = (3.3, 0.5, (0.1, -0.02));
+    let offsets = [-1.0, -0.5, 0.0, 0.5, 1.0];
+    let (h, (gx, gy)) = f.mean_h_and_gradient(x, y, d, &offsets);
+    let samples: Vec<_> = offsets
+        .iter()
+        .map(|o| f.h_and_gradient(x + o * d.0, y + o * d.1))
+        .collect();
+    let mean = |k: fn(&(f64, (f64, f64))) -> f64| samples.iter().map(k).sum::<f64>() / 5.0;
+    assert!((h - mean(|s| s.0)).abs() < 1e-15);
+    assert!((gx - mean(|s| s.1.0)).abs() < 1e-14);
+    assert!((gy - mean(|s| s.1.1)).abs() < 1e-14);
+    assert_eq!(f.mean_h_and_gradient(x, y, d, &[]), (0.0, (0.0, 0.0)));
 }
