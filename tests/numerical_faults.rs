@@ -192,12 +192,19 @@ fn extreme_speed_on_the_ploughed_field() {
     }
 }
 
-/// The scenario overrides of the very stiff tyres: 1e9 N/m, 2200 times the preset's
-/// 450 kN/m, so that the tyre's vertical mode (about 1e5 1/s with the wheel's share of the
-/// mass) limits an explicit step to a few microseconds.
-fn stiff_tyres(method: &str) -> [String; 3] {
+/// The scenario overrides of the very stiff tyres: stiffness 1e9 N/m (2200 times the
+/// preset's 450 kN/m) and damping 1e8 N s/m, a nearly rigid contact, on flat ground. The
+/// damping gives the frame's vertical motion on its tyres a real eigenvalue near
+/// $-4 c/m \approx -4.6\cdot 10^4$ 1/s, which bounds an explicit step by stability
+/// (DOPRI5: $h \lesssim 3.3/|\lambda| \approx 7\cdot 10^{-5}$ s) while the motion itself is
+/// slow. (Stiffness alone is not enough: from the static equilibrium, 1e9 N/m gives an
+/// oscillation at 680 rad/s that DOPRI5 follows with millisecond steps, and far stiffer
+/// springs on the rough field launch the machine, a violent but not a stiff problem.)
+fn stiff_tyres(method: &str) -> [String; 5] {
     [
         "tractor.tyre.stiffness=1e9".into(),
+        "tractor.tyre.damping=1e8".into(),
+        "field.kind=flat".into(),
         "run.duration=0.5".into(),
         format!("run.method={method}"),
     ]
@@ -232,11 +239,10 @@ fn very_stiff_tyres_explicit_refuses_implicit_completes() {
 /// Very stiff tyres with `run.method = "auto"`: DOPRI5 finds the problem stiff, the run
 /// continues with Radau IIA from DOPRI5's last point and completes, every sample time once.
 /// Its motion is that of radau5 alone: the positions, angles and velocities of the bodies
-/// agree to 1e-4 of each column's largest value, 100 times the run's rtol = 1e-6 (the two
-/// runs part after 2e-4 s, then each carries its own global error through the impact of
-/// the 5 cm deflected stiff tyres, which throws the machine into the air; measured 5e-5).
-/// Accelerations and the wheels' forces and slips are left out: airborne, the slip ratio
-/// of a spinning wheel has no error control.
+/// agree to 1e-4 of the largest value of their kind, 100 times the run's rtol = 1e-6 (the
+/// two runs part at DOPRI5's stiff time, then each carries its own global error).
+/// Accelerations and the wheels' forces and slips are left out (no error control of their
+/// own).
 #[test]
 fn very_stiff_tyres_auto_switches_and_completes() {
     let run = |name: &str, method: &str| {
@@ -261,9 +267,21 @@ fn very_stiff_tyres_auto_switches_and_completes() {
         let (body, q) = c.split_once('.').unwrap_or(("", ""));
         ["front", "rear", "sower", "tractor"].contains(&body) && !["ax", "ay", "az"].contains(&q)
     };
+    // Errors relative to the size of the quantity's kind (positions, angles, velocities):
+    // a lateral velocity that is rounding-small on its own is measured against the speed.
+    let kind = |n: &str| match n.split_once('.').map_or("", |(_, q)| q) {
+        "x" | "y" | "z" => 0,
+        "roll" | "pitch" | "yaw" => 1,
+        _ => 2,
+    };
+    let mut scales = [1e-3f64; 3];
+    for (c, name) in header.iter().enumerate().filter(|(_, n)| state(n)) {
+        let m = radau.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
+        scales[kind(name)] = scales[kind(name)].max(m);
+    }
     let mut worst = (0.0f64, "");
     for (c, name) in header.iter().enumerate().filter(|(_, n)| state(n)) {
-        let scale = radau.iter().map(|r| r[c].abs()).fold(1e-3, f64::max);
+        let scale = scales[kind(name)];
         for (a, b) in auto.iter().zip(&radau) {
             let d = (a[c] - b[c]).abs() / scale;
             if d > worst.0 {

@@ -445,9 +445,47 @@ impl Assembly {
     /// Horizontal position, heading, ψ and the hitch yaw stay as in `q0`. With
     /// [`LateralModel::MagicFormula`] nothing holds the machine sideways on a cross slope and
     /// the solve may fail.
+    ///
+    /// Stiff tyres (far above the preset's) are pressed centimetres deep at the design
+    /// geometry and the solve from there fails; then it continues from the equilibrium at the
+    /// tyres capped at the preset-like stiffness 450 kN/m, raising the cap by steps of 3 until
+    /// every tyre has its own.
     pub fn settle(&self, q0: &[f64]) -> Result<Vec<f64>, crate::modes::ModesError> {
-        let rest = self.parked()?;
-        let (q, _) = crate::modes::equilibrium(&rest.model, q0, &self.stiff_coordinates())?;
+        let direct = Self::settle_config(&self.config, &self.terrain, q0);
+        let stiffest = self.config.sower.as_ref().map_or(0.0, |s| s.tyre.stiffness);
+        let stiffest = stiffest.max(self.config.tractor.tyre.stiffness);
+        let mut cap = 450e3;
+        if direct.is_ok() || stiffest <= cap {
+            return direct;
+        }
+        let mut q = q0.to_vec();
+        loop {
+            // Each tyre at its own stiffness, or at the cap of this stage if that is lower.
+            let mut config = self.config.clone();
+            let t = &mut config.tractor.tyre.stiffness;
+            *t = t.min(cap);
+            if let Some(sower) = &mut config.sower {
+                sower.tyre.stiffness = sower.tyre.stiffness.min(cap);
+            }
+            q = Self::settle_config(&config, &self.terrain, &q)?;
+            if cap >= stiffest {
+                return Ok(q);
+            }
+            cap *= 3.0;
+        }
+    }
+
+    /// [`Assembly::settle`] for `config` on `terrain`, one solve from `q0`.
+    fn settle_config(
+        config: &AssemblyConfig,
+        terrain: &Arc<dyn HeightField>,
+        q0: &[f64],
+    ) -> Result<Vec<f64>, crate::modes::ModesError> {
+        let mut rest = config.clone();
+        rest.speed = 0.0;
+        let parked = Assembly::build_with(&rest, Arc::clone(terrain), true)?;
+        let stiff = parked.stiff_coordinates();
+        let (q, _) = crate::modes::equilibrium(&parked.model, q0, &stiff)?;
         Ok(q)
     }
 

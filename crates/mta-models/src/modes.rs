@@ -63,6 +63,9 @@ use crate::tyre::RollingResistance;
 /// Relative finite-difference step $\epsilon$ of the linearisation.
 pub const STEP: f64 = 1e-6;
 
+/// Largest change of a coordinate in one iteration of [`equilibrium`], m or rad.
+pub const MAX_MOVE: f64 = 0.01;
+
 /// Why a modal analysis failed.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -172,7 +175,7 @@ pub fn equilibrium(
     };
     let mut r = res(&mut ws, &q)?;
     let tol = 1e-10;
-    let max_iter = 50;
+    let max_iter = 100;
     for iter in 0..max_iter {
         let norm = r.norm();
         if max_abs(r.as_slice()) <= tol {
@@ -193,7 +196,15 @@ pub fn equilibrium(
         let step = svd
             .solve(&(-&r), 1e-8 * smax.max(f64::MIN_POSITIVE))
             .expect("U and V computed");
-        let mut alpha = 1.0;
+        // Trust region: at most MAX_MOVE (m or rad) per coordinate and iteration. A full
+        // Gauss-Newton step from far off (stiff tyres pressed in) can jump into the air, where
+        // the residual is g whatever the coordinates and the solve is stuck.
+        let largest = step.amax();
+        let mut alpha = if largest > MAX_MOVE {
+            MAX_MOVE / largest
+        } else {
+            1.0
+        };
         let mut accepted = false;
         for _ in 0..30 {
             let mut qt = q.clone();
