@@ -43,16 +43,23 @@ struct Case {
 }
 
 fn case(sower: bool, flat: bool) -> Case {
-    let tractor = TractorParams::khtz_242k();
+    let config = AssemblyConfig {
+        tractor: TractorParams::khtz_242k(),
+        sower: sower.then(SowerParams::vega_8_profi),
+        speed: SPEED,
+    };
+    // The field as `mta simulate` builds it: tabulated over the stretch a 20 s run covers.
     let field: Arc<dyn HeightField> = if flat {
         Arc::new(Flat::new(0.0))
     } else {
-        Arc::new(PaperField::Seedbed.two_track(tractor.track).expect("field"))
-    };
-    let config = AssemblyConfig {
-        tractor,
-        sower: sower.then(SowerParams::vega_8_profi),
-        speed: SPEED,
+        Arc::new(
+            PaperField::Seedbed
+                .two_track_tabulated(
+                    config.tractor.track,
+                    mta_models::scenario::run_stretch(&config, 20.0),
+                )
+                .expect("field"),
+        )
     };
     let assembly = Assembly::build(&config, Arc::clone(&field)).expect("assembly");
     let start = assembly.initial_state(&*field).expect("initial state");

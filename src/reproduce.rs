@@ -225,7 +225,12 @@ pub fn run_case_observed(
     case: &Case,
     mut on_time: impl FnMut(f64),
 ) -> Result<Record, ReproduceError> {
-    let terrain: Arc<dyn HeightField> = Arc::new(case.field.two_track(case.config.tractor.track)?);
+    // Tabulated over the stretch the run covers, as `mta simulate` builds its fields.
+    let stretch = mta_models::scenario::run_stretch(&case.config, case.options.duration);
+    let terrain: Arc<dyn HeightField> = Arc::new(
+        case.field
+            .two_track_tabulated(case.config.tractor.track, stretch)?,
+    );
     let assembly = Assembly::build(&case.config, Arc::clone(&terrain))?;
     let state = assembly.initial_state(terrain.as_ref())?;
     let mut columns = output::columns(&assembly);
