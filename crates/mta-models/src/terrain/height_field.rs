@@ -29,7 +29,7 @@ pub trait HeightField: Send + Sync + std::fmt::Debug {
         (self.h(x, y), self.gradient(x, y))
     }
 
-    /// Mean height and gradient over the points $(x + o\,d_x,\ y + o\,d_y)$ for the
+    /// Mean height and gradient over the points $(x + o\\,d_x,\ y + o\\,d_y)$ for the
     /// offsets $o$ in `offsets` along the direction `d` (e.g. a tyre's contact patch or an
     /// opener's footprint along its travel); `(0, (0, 0))` for no offsets. One call for all
     /// points: behind a `dyn HeightField` the samples are then statically dispatched.
