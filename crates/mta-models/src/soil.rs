@@ -2,7 +2,8 @@
 //!
 //! Each opener group is a point $O$ of the sower frame that works at depth
 //! $d = \bar h(O_x, O_y) - O_z$ below the surface, $\bar h$ the surface height averaged over
-//! the opener's footprint along its travel (the disc and press wheel ride over clods shorter
+//! the opener's footprint along its travel (the continuous mean,
+//! [`HeightField::segment_mean`]) (the disc and press wheel ride over clods shorter
 //! than that). The soil pushes it up with a spring on the depth and a damper on the
 //! opener's vertical velocity through the soil (which is at rest), and drags it back with a draft proportional to the depth:
 //! $$P_z = \max\big(0,\ k_s d - c_s \dot O_z\big),\qquad P_x = -P_{x0}\\,\frac{\max(d, 0)}{d_0}\tanh(v_x/v_s),$$
@@ -18,9 +19,6 @@ use appell::constraint::{UnknownReference, resolve_body};
 use appell::{BodyId, ForceElement, ForceFault, Model, Vec3, Workspace};
 
 use crate::terrain::HeightField;
-
-/// Offsets of the footprint-averaging points along the travel, in half footprints.
-const FOOTPRINT_POINTS: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
 
 /// Parameters of the soil reaction on the openers.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -89,17 +87,13 @@ impl OpenerSoil {
         let share = 1.0 / self.points.len() as f64;
         let o = pose.act_point(&self.points[k]);
         let fwd = pose.rotation.column(0).into_owned();
-        // Surface averaged over the opener's footprint along its travel (5 points).
-        let half = 0.5 * self.params.footprint;
-        let (h, _) = self.terrain.mean_h_and_gradient(
-            o.x,
-            o.y,
-            (fwd.x * half, fwd.y * half),
-            &FOOTPRINT_POINTS,
-        );
+        let fwd_h = Vec3::new(fwd.x, fwd.y, 0.0) * (1.0 / (fwd.x * fwd.x + fwd.y * fwd.y).sqrt());
+        // Surface averaged continuously over the opener's footprint along its travel.
+        let (h, _) =
+            self.terrain
+                .segment_mean(o.x, o.y, (fwd_h.x, fwd_h.y), 0.5 * self.params.footprint);
         let v = ws.point_velocity(b, &o);
         let depth = h - o.z;
-        let fwd_h = Vec3::new(fwd.x, fwd.y, 0.0) * (1.0 / (fwd.x * fwd.x + fwd.y * fwd.y).sqrt());
         if depth <= 0.0 {
             return (
                 OpenerState {

@@ -23,4 +23,7 @@ impl HeightField for Flat {
     fn gradient(&self, _x: f64, _y: f64) -> (f64, f64) {
         (0.0, 0.0)
     }
+    fn segment_mean(&self, _x: f64, _y: f64, _d: (f64, f64), _l: f64) -> (f64, (f64, f64)) {
+        (self.height, (0.0, 0.0))
+    }
 }

@@ -1,6 +1,7 @@
 //! Sums of harmonics in space: the paper's eq. (20) made spatial.
 
 use super::error::{finite, positive};
+use super::segment::sinc;
 use super::{LongitudinalProfile, TerrainError};
 use std::f64::consts::TAU;
 
@@ -192,6 +193,22 @@ impl LongitudinalProfile for HarmonicProfile {
             let (sin, cos) = (k * s + hk.phase).sin_cos();
             h += hk.amplitude * sin;
             g += hk.amplitude * k * cos;
+        }
+        (self.offset + h, g)
+    }
+
+    /// Exact: over $[c - \ell, c + \ell]$ each harmonic's mean is its value at the centre
+    /// times $\operatorname{sinc}(k\ell) = \sin(k\ell)/(k\ell)$, $k = 2\pi n$, for the
+    /// height and for the slope alike.
+    fn interval_mean(&self, a: f64, b: f64) -> (f64, f64) {
+        let (c, l) = (0.5 * (a + b), 0.5 * (b - a));
+        let (mut h, mut g) = (0.0, 0.0);
+        for hk in &self.harmonics {
+            let k = TAU * hk.wavenumber;
+            let (sin, cos) = (k * c + hk.phase).sin_cos();
+            let w = hk.amplitude * sinc(k * l);
+            h += w * sin;
+            g += w * k * cos;
         }
         (self.offset + h, g)
     }

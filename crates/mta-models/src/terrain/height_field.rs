@@ -3,6 +3,8 @@
 use nalgebra::Vector3;
 use std::sync::Arc;
 
+use super::segment::{POINT_INTERVAL, gauss_legendre_mean};
+
 /// A ground surface $z = h(x, y)$ in the world frame (X forward, Y left,
 /// Z up, metres).
 ///
@@ -54,6 +56,29 @@ pub trait HeightField: Send + Sync + std::fmt::Debug {
         (w * h, (w * gx, w * gy))
     }
 
+    /// Mean height and mean gradient over the segment of points
+    /// $(x + s\,d_x,\ y + s\,d_y)$, $s \in [-\ell, \ell]$, $\ell$ = `half_length`, along the
+    /// horizontal unit vector `d` (a tyre's contact patch, an opener's footprint): the
+    /// continuous moving average, which passes a harmonic of wavenumber $k$ along the segment
+    /// with the factor $\operatorname{sinc}(k\ell)$ (a set of points would pass fully the
+    /// wavelengths equal to their spacing). The values at $(x, y)$ for a segment shorter than
+    /// [`POINT_INTERVAL`](super::segment::POINT_INTERVAL).
+    ///
+    /// The default is composite 3-point Gauss–Legendre on panels of at most
+    /// [`MAX_PANEL`](super::segment::MAX_PANEL), accurate for any smooth field (error stated
+    /// there); [`Flat`](super::Flat) and [`TwoTrack`](super::TwoTrack) override it with the
+    /// profiles' exact means. Allocation-free.
+    fn segment_mean(&self, x: f64, y: f64, d: (f64, f64), half_length: f64) -> (f64, (f64, f64)) {
+        if !(2.0 * half_length >= POINT_INTERVAL) {
+            return self.h_and_gradient(x, y);
+        }
+        let (h, gx, gy) = gauss_legendre_mean(-half_length, half_length, |s| {
+            let (h, (gx, gy)) = self.h_and_gradient(x + s * d.0, y + s * d.1);
+            (h, gx, gy)
+        });
+        (h, (gx, gy))
+    }
+
     /// Unit upward surface normal
     /// $\mathbf n = (-h_x, -h_y, 1)/\sqrt{1 + h_x^2 + h_y^2}$.
     fn normal(&self, x: f64, y: f64) -> Vector3<f64> {
@@ -82,6 +107,9 @@ impl<T: HeightField + ?Sized> HeightField for Box<T> {
     ) -> (f64, (f64, f64)) {
         (**self).mean_h_and_gradient(x, y, d, offsets)
     }
+    fn segment_mean(&self, x: f64, y: f64, d: (f64, f64), half_length: f64) -> (f64, (f64, f64)) {
+        (**self).segment_mean(x, y, d, half_length)
+    }
 }
 
 impl<T: HeightField + ?Sized> HeightField for Arc<T> {
@@ -103,6 +131,9 @@ impl<T: HeightField + ?Sized> HeightField for Arc<T> {
     ) -> (f64, (f64, f64)) {
         (**self).mean_h_and_gradient(x, y, d, offsets)
     }
+    fn segment_mean(&self, x: f64, y: f64, d: (f64, f64), half_length: f64) -> (f64, (f64, f64)) {
+        (**self).segment_mean(x, y, d, half_length)
+    }
 }
 
 impl<T: HeightField + ?Sized> HeightField for &T {
@@ -123,5 +154,8 @@ impl<T: HeightField + ?Sized> HeightField for &T {
         offsets: &[f64],
     ) -> (f64, (f64, f64)) {
         (**self).mean_h_and_gradient(x, y, d, offsets)
+    }
+    fn segment_mean(&self, x: f64, y: f64, d: (f64, f64), half_length: f64) -> (f64, (f64, f64)) {
+        (**self).segment_mean(x, y, d, half_length)
     }
 }

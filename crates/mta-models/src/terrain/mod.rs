@@ -80,6 +80,7 @@ pub mod measured;
 pub mod paper_fields;
 mod profile;
 mod sampled;
+pub mod segment;
 pub mod stats;
 mod tabulated;
 mod two_track;

@@ -2,6 +2,8 @@
 
 use std::sync::Arc;
 
+use super::segment::{POINT_INTERVAL, gauss_legendre_mean};
+
 /// A height profile along one wheel track, as a function of the distance
 /// $s$ (metres) travelled along X.
 ///
@@ -24,6 +26,21 @@ pub trait LongitudinalProfile: Send + Sync + std::fmt::Debug {
     fn h_and_slope(&self, s: f64) -> (f64, f64) {
         (self.h(s), self.slope(s))
     }
+
+    /// Mean height and mean slope over $[a, b]$ ($a \le b$):
+    /// $\big(\frac{1}{b-a}\int_a^b h,\ \frac{h(b) - h(a)}{b - a}\big)$, the values at the
+    /// midpoint for an interval shorter than [`POINT_INTERVAL`](super::segment::POINT_INTERVAL).
+    ///
+    /// The default integrates the height by composite 3-point Gauss–Legendre on panels of at
+    /// most [`MAX_PANEL`](super::segment::MAX_PANEL) (error stated there); the slope's mean is
+    /// exact for any continuous profile. Profiles with structure override it exactly.
+    fn interval_mean(&self, a: f64, b: f64) -> (f64, f64) {
+        if !(b - a >= POINT_INTERVAL) {
+            return self.h_and_slope(0.5 * (a + b));
+        }
+        let (h, _, _) = gauss_legendre_mean(a, b, |s| (self.h(s), 0.0, 0.0));
+        (h, (self.h(b) - self.h(a)) / (b - a))
+    }
 }
 
 impl<T: LongitudinalProfile + ?Sized> LongitudinalProfile for Box<T> {
@@ -35,6 +52,9 @@ impl<T: LongitudinalProfile + ?Sized> LongitudinalProfile for Box<T> {
     }
     fn h_and_slope(&self, s: f64) -> (f64, f64) {
         (**self).h_and_slope(s)
+    }
+    fn interval_mean(&self, a: f64, b: f64) -> (f64, f64) {
+        (**self).interval_mean(a, b)
     }
 }
 
@@ -48,6 +68,9 @@ impl<T: LongitudinalProfile + ?Sized> LongitudinalProfile for Arc<T> {
     fn h_and_slope(&self, s: f64) -> (f64, f64) {
         (**self).h_and_slope(s)
     }
+    fn interval_mean(&self, a: f64, b: f64) -> (f64, f64) {
+        (**self).interval_mean(a, b)
+    }
 }
 
 impl<T: LongitudinalProfile + ?Sized> LongitudinalProfile for &T {
@@ -59,6 +82,9 @@ impl<T: LongitudinalProfile + ?Sized> LongitudinalProfile for &T {
     }
     fn h_and_slope(&self, s: f64) -> (f64, f64) {
         (**self).h_and_slope(s)
+    }
+    fn interval_mean(&self, a: f64, b: f64) -> (f64, f64) {
+        (**self).interval_mean(a, b)
     }
 }
 
@@ -75,5 +101,8 @@ impl LongitudinalProfile for ConstantProfile {
     }
     fn slope(&self, _s: f64) -> f64 {
         0.0
+    }
+    fn interval_mean(&self, _a: f64, _b: f64) -> (f64, f64) {
+        (self.height, 0.0)
     }
 }

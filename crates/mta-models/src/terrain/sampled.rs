@@ -2,6 +2,7 @@
 //! uniform grids (cubic interpolation).
 
 use super::error::positive;
+use super::segment::{HermiteCell, POINT_INTERVAL, cumulative, hermite_mean};
 use super::{LongitudinalProfile, TerrainError};
 
 /// A profile known at strictly increasing distances $s_0 < s_1 < \dots$,
@@ -18,6 +19,9 @@ use super::{LongitudinalProfile, TerrainError};
 pub struct SampledProfile {
     s: Vec<f64>,
     h: Vec<f64>,
+    /// Trapezoid integrals from the first sample to each sample, m² (for the exact
+    /// [`interval_mean`](LongitudinalProfile::interval_mean)).
+    cumulative: Vec<f64>,
 }
 
 impl SampledProfile {
@@ -53,7 +57,29 @@ impl SampledProfile {
                 });
             }
         }
-        Ok(Self { s, h })
+        let mut cumulative = Vec::with_capacity(s.len());
+        let mut acc = 0.0;
+        cumulative.push(acc);
+        for i in 1..s.len() {
+            acc += 0.5 * (s[i] - s[i - 1]) * (h[i] + h[i - 1]);
+            cumulative.push(acc);
+        }
+        Ok(Self { s, h, cumulative })
+    }
+
+    /// The antiderivative $\int_{s_0}^s h$ (with the constant continuation outside) and
+    /// the height at `s`.
+    fn antiderivative(&self, s: f64) -> (f64, f64) {
+        let h = self.h(s);
+        let area = match self.segment(s) {
+            Some(i) => self.cumulative[i] + 0.5 * (s - self.s[i]) * (self.h[i] + h),
+            None if s < self.s[0] => (s - self.s[0]) * self.h[0],
+            None => {
+                let n = self.s.len() - 1;
+                self.cumulative[n] + (s - self.s[n]) * self.h[n]
+            }
+        };
+        (area, h)
     }
 
     /// The sample distances, metres.
@@ -106,6 +132,17 @@ impl LongitudinalProfile for SampledProfile {
             None => 0.0,
         }
     }
+
+    /// Exact: the piecewise-linear profile's trapezoid antiderivative (cumulative at the
+    /// samples) differenced over the length.
+    fn interval_mean(&self, a: f64, b: f64) -> (f64, f64) {
+        if !(b - a >= POINT_INTERVAL) {
+            return self.h_and_slope(0.5 * (a + b));
+        }
+        let (fa, ha) = self.antiderivative(a);
+        let (fb, hb) = self.antiderivative(b);
+        ((fb - fa) / (b - a), (hb - ha) / (b - a))
+    }
 }
 
 /// A periodic profile sampled on a uniform grid $s_j = j\\,\Delta s$,
@@ -119,6 +156,11 @@ impl LongitudinalProfile for SampledProfile {
 pub struct PeriodicSampledProfile {
     spacing: f64,
     h: Vec<f64>,
+    /// Integrals of the interpolant from $s = 0$ to each node, in spacings; $N + 1$ entries
+    /// (for the exact [`interval_mean`](LongitudinalProfile::interval_mean)).
+    cumulative: Vec<f64>,
+    /// Mean cell integral (the trend taken off `cumulative`).
+    cell_mean: f64,
 }
 
 impl PeriodicSampledProfile {
@@ -142,7 +184,13 @@ impl PeriodicSampledProfile {
                 reason: "heights must be finite",
             });
         }
-        Ok(Self { spacing, h })
+        let (cumulative, cell_mean) = cumulative(h.len(), |i| catmull_rom_cell(&h, i));
+        Ok(Self {
+            spacing,
+            h,
+            cumulative,
+            cell_mean,
+        })
     }
 
     /// Grid spacing $\Delta s$, metres.
@@ -171,6 +219,19 @@ impl PeriodicSampledProfile {
         let i = (fl as usize) % n;
         let at = |k: usize| self.h[k % n];
         ([at(i + n - 1), at(i), at(i + 1), at(i + 2)], t)
+    }
+}
+
+/// Cell `i` of the periodic Catmull–Rom interpolant ($m_i = (h_{i+1} - h_{i-1})/2$).
+#[inline(always)]
+fn catmull_rom_cell(h: &[f64], i: usize) -> HermiteCell {
+    let n = h.len();
+    let at = |k: usize| h[k % n];
+    HermiteCell {
+        h0: at(i),
+        m0: 0.5 * (at(i + 1) - at(i + n - 1)),
+        h1: at(i + 1),
+        m1: 0.5 * (at(i + 2) - at(i)),
     }
 }
 
@@ -203,5 +264,20 @@ impl LongitudinalProfile for PeriodicSampledProfile {
             + (-6.0 * t2 + 6.0 * t) * p2
             + (3.0 * t2 - 2.0 * t) * m2)
             / self.spacing
+    }
+
+    /// Exact for the interpolant: cumulative integrals at the nodes plus the Hermite cubic's
+    /// antiderivative inside the cell, differenced over the length.
+    fn interval_mean(&self, a: f64, b: f64) -> (f64, f64) {
+        if !(b - a >= POINT_INTERVAL) {
+            return self.h_and_slope(0.5 * (a + b));
+        }
+        let inv = 1.0 / self.spacing;
+        let ua = (a * inv).rem_euclid(self.h.len() as f64);
+        let du = (b - a) * inv;
+        let (h, ha, hb) = hermite_mean(ua, du, &self.cumulative, self.cell_mean, |i| {
+            catmull_rom_cell(&self.h, i)
+        });
+        (h, (hb - ha) / (b - a))
     }
 }

@@ -1,6 +1,7 @@
 //! An expensive profile sampled once on a fine grid and interpolated.
 
 use super::error::{finite, positive};
+use super::segment::{HermiteCell, POINT_INTERVAL, cumulative, hermite_mean};
 use super::{LongitudinalProfile, TerrainError};
 
 /// Largest number of grid nodes of one table (16 bytes each: 64 MiB).
@@ -42,6 +43,11 @@ pub struct TabulatedProfile<P> {
     segments: usize,
     /// $(h_j, h^\prime_j \Delta s)$: the slope pre-scaled to the interval's parameter.
     nodes: Vec<[f64; 2]>,
+    /// Integrals of the interpolant from the first node to each node, in node spacings
+    /// (for the exact [`interval_mean`](LongitudinalProfile::interval_mean)).
+    cumulative: Vec<f64>,
+    /// Mean cell integral (the trend taken off `cumulative`).
+    cell_mean: f64,
     periodic: bool,
 }
 
@@ -90,12 +96,13 @@ impl<P: LongitudinalProfile> TabulatedProfile<P> {
     }
 
     fn sample(exact: P, start: f64, spacing: f64, segments: usize, periodic: bool) -> Self {
-        let nodes = (0..=segments)
+        let nodes: Vec<[f64; 2]> = (0..=segments)
             .map(|j| {
                 let (h, g) = exact.h_and_slope(start + j as f64 * spacing);
                 [h, g * spacing]
             })
             .collect();
+        let (cumulative, cell_mean) = cumulative(segments, |i| cell(&nodes, i));
         Self {
             exact,
             start,
@@ -103,6 +110,8 @@ impl<P: LongitudinalProfile> TabulatedProfile<P> {
             inv_spacing: 1.0 / spacing,
             segments,
             nodes,
+            cumulative,
+            cell_mean,
             periodic,
         }
     }
@@ -186,6 +195,14 @@ impl<P: LongitudinalProfile> TabulatedProfile<P> {
     }
 }
 
+/// Interval `i` of the table as a Hermite cell.
+#[inline(always)]
+fn cell(nodes: &[[f64; 2]], i: usize) -> HermiteCell {
+    let [h0, m0] = nodes[i];
+    let [h1, m1] = nodes[i + 1];
+    HermiteCell { h0, m0, h1, m1 }
+}
+
 /// Number of intervals covering `ratio` spacings (at least one), within
 /// [`MAX_TABLE_NODES`].
 fn node_count(ratio: f64, spacing: f64) -> Result<usize, TerrainError> {
@@ -217,5 +234,28 @@ impl<P: LongitudinalProfile> LongitudinalProfile for TabulatedProfile<P> {
             Some((i, t)) => self.interpolate(i, t),
             None => self.exact_h_and_slope(s),
         }
+    }
+
+    /// Exact for the interpolant: the difference of its antiderivative (the cumulative
+    /// integral at the nodes, each cell's $\Delta s\,[(h_i + h_{i+1})/2 + \Delta s\,(h^\prime_i -
+    /// h^\prime_{i+1})/12]$, plus the Hermite cubic's antiderivative inside the cell) over
+    /// the length. An interval reaching outside a non-periodic table takes the exact
+    /// profile's mean.
+    fn interval_mean(&self, a: f64, b: f64) -> (f64, f64) {
+        if !(b - a >= POINT_INTERVAL) {
+            return self.h_and_slope(0.5 * (a + b));
+        }
+        let n = self.segments as f64;
+        let mut ua = (a - self.start) * self.inv_spacing;
+        let du = (b - a) * self.inv_spacing;
+        if self.periodic {
+            ua = ua.rem_euclid(n);
+        } else if !(ua >= 0.0 && ua + du <= n) {
+            return self.exact.interval_mean(a, b);
+        }
+        let (h, ha, hb) = hermite_mean(ua, du, &self.cumulative, self.cell_mean, |i| {
+            cell(&self.nodes, i)
+        });
+        (h, (hb - ha) / (b - a))
     }
 }

@@ -209,4 +209,38 @@ impl<L: LongitudinalProfile, R: LongitudinalProfile> HeightField for TwoTrack<L,
             )
         }
     }
+
+    /// The blend, at the segment's centre $y$, of the two profiles' exact
+    /// [`interval_mean`](LongitudinalProfile::interval_mean)s over
+    /// $s \in [x - x_0 - |d_x|\ell,\ x - x_0 + |d_x|\ell]$.
+    ///
+    /// Exact whenever the blend weight $w$ is constant along the segment: $d_y = 0$ (a
+    /// segment along the tracks), or the whole segment on one side beyond a track line. Along
+    /// a segment with $d_y \ne 0$ inside the band the weight varies by at most
+    /// $|w^\prime|\,|d_y|\,\ell \le \frac{3}{2b}|d_y|\,\ell$ ($w$ is the cubic blend, not
+    /// linear in $y$), so the mean height is off by at most
+    /// $\frac{3}{2b}|d_y|\,\ell\,\max|h_l - h_r|$, the mean slope along $x$ likewise with
+    /// $\max|h_l^\prime - h_r^\prime|$, the lateral slope by at most
+    /// $\frac{6}{b^2}|d_y|\,\ell\,\max|h_l - h_r|$ ($|w^{\prime\prime}| \le 6/b^2$); for a
+    /// tyre yawed by 2° ($|d_y| = 0.035$), $\ell = 0.1$ m, $b = 1.86$ m: $3\cdot10^{-3}$
+    /// of the tracks' difference.
+    fn segment_mean(&self, x: f64, y: f64, d: (f64, f64), half_length: f64) -> (f64, (f64, f64)) {
+        let s = x - self.origin_x;
+        let e = d.0.abs() * half_length;
+        let (w, dw) = self.weight(y);
+        if w == 0.0 {
+            let (h, g) = self.right.interval_mean(s - e, s + e);
+            (h, (g, 0.0))
+        } else if w == 1.0 {
+            let (h, g) = self.left.interval_mean(s - e, s + e);
+            (h, (g, 0.0))
+        } else {
+            let (hl, gl) = self.left.interval_mean(s - e, s + e);
+            let (hr, gr) = self.right.interval_mean(s - e, s + e);
+            (
+                (1.0 - w) * hr + w * hl,
+                ((1.0 - w) * gr + w * gl, (hl - hr) * dw),
+            )
+        }
+    }
 }

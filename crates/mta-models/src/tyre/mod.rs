@@ -258,25 +258,22 @@ impl Tyre {
 }
 
 impl Tyre {
-    /// Ground height and slopes under the centre, averaged over the contact patch along the
-    /// heading (five points over `patch_length`): the tyre envelops obstacles shorter than its
-    /// patch, so wavelengths below about twice the patch length are strongly attenuated.
+    /// Ground height and slopes under the centre, averaged continuously over the contact
+    /// patch along the heading ([`HeightField::segment_mean`] over `patch_length`): the tyre
+    /// envelops obstacles shorter than its patch, a harmonic of wavenumber $k$ passing with
+    /// $\operatorname{sinc}(k\,l_p/2)$.
     fn enveloped_ground(&self, x: f64, y: f64, axis: &Vec3) -> (f64, f64, f64) {
-        let half = 0.5 * self.params.patch_length;
-        let (h, (gx, gy)) = if half == 0.0 {
-            self.terrain.h_and_gradient(x, y)
-        } else {
-            // Heading (axis × z, horizontal) scaled to half the patch.
-            let scale = half / (axis.x * axis.x + axis.y * axis.y).sqrt();
-            self.terrain
-                .mean_h_and_gradient(x, y, (axis.y * scale, -axis.x * scale), &PATCH_POINTS)
-        };
+        // Heading (axis × z, horizontal), unit.
+        let scale = 1.0 / (axis.x * axis.x + axis.y * axis.y).sqrt();
+        let (h, (gx, gy)) = self.terrain.segment_mean(
+            x,
+            y,
+            (axis.y * scale, -axis.x * scale),
+            0.5 * self.params.patch_length,
+        );
         (h, gx, gy)
     }
 }
-
-/// Offsets of the patch-averaging points along the heading, in half patch lengths.
-const PATCH_POINTS: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
 
 /// `v / |v|` with one division.
 #[inline]
