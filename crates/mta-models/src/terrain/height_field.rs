@@ -69,7 +69,7 @@ pub trait HeightField: Send + Sync + std::fmt::Debug {
     /// there); [`Flat`](super::Flat) and [`TwoTrack`](super::TwoTrack) override it with the
     /// profiles' exact means. Allocation-free.
     fn segment_mean(&self, x: f64, y: f64, d: (f64, f64), half_length: f64) -> (f64, (f64, f64)) {
-        if !(2.0 * half_length >= POINT_INTERVAL) {
+        if half_length.is_nan() || 2.0 * half_length < POINT_INTERVAL {
             return self.h_and_gradient(x, y);
         }
         let (h, gx, gy) = gauss_legendre_mean(-half_length, half_length, |s| {

@@ -35,7 +35,7 @@ pub trait LongitudinalProfile: Send + Sync + std::fmt::Debug {
     /// most [`MAX_PANEL`](super::segment::MAX_PANEL) (error stated there); the slope's mean is
     /// exact for any continuous profile. Profiles with structure override it exactly.
     fn interval_mean(&self, a: f64, b: f64) -> (f64, f64) {
-        if !(b - a >= POINT_INTERVAL) {
+        if (b - a).is_nan() || b - a < POINT_INTERVAL {
             return self.h_and_slope(0.5 * (a + b));
         }
         let (h, _, _) = gauss_legendre_mean(a, b, |s| (self.h(s), 0.0, 0.0));

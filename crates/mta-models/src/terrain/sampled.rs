@@ -136,7 +136,7 @@ impl LongitudinalProfile for SampledProfile {
     /// Exact: the piecewise-linear profile's trapezoid antiderivative (cumulative at the
     /// samples) differenced over the length.
     fn interval_mean(&self, a: f64, b: f64) -> (f64, f64) {
-        if !(b - a >= POINT_INTERVAL) {
+        if (b - a).is_nan() || b - a < POINT_INTERVAL {
             return self.h_and_slope(0.5 * (a + b));
         }
         let (fa, ha) = self.antiderivative(a);
@@ -269,7 +269,7 @@ impl LongitudinalProfile for PeriodicSampledProfile {
     /// Exact for the interpolant: cumulative integrals at the nodes plus the Hermite cubic's
     /// antiderivative inside the cell, differenced over the length.
     fn interval_mean(&self, a: f64, b: f64) -> (f64, f64) {
-        if !(b - a >= POINT_INTERVAL) {
+        if (b - a).is_nan() || b - a < POINT_INTERVAL {
             return self.h_and_slope(0.5 * (a + b));
         }
         let inv = 1.0 / self.spacing;

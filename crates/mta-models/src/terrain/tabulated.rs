@@ -242,7 +242,7 @@ impl<P: LongitudinalProfile> LongitudinalProfile for TabulatedProfile<P> {
     /// the length. An interval reaching outside a non-periodic table takes the exact
     /// profile's mean.
     fn interval_mean(&self, a: f64, b: f64) -> (f64, f64) {
-        if !(b - a >= POINT_INTERVAL) {
+        if (b - a).is_nan() || b - a < POINT_INTERVAL {
             return self.h_and_slope(0.5 * (a + b));
         }
         let n = self.segments as f64;
