@@ -57,7 +57,7 @@ pub trait HeightField: Send + Sync + std::fmt::Debug {
     }
 
     /// Mean height and mean gradient over the segment of points
-    /// $(x + s\,d_x,\ y + s\,d_y)$, $s \in [-\ell, \ell]$, $\ell$ = `half_length`, along the
+    /// $(x + s\\,d_x,\ y + s\\,d_y)$, $s \in [-\ell, \ell]$, $\ell$ = `half_length`, along the
     /// horizontal unit vector `d` (a tyre's contact patch, an opener's footprint): the
     /// continuous moving average, which passes a harmonic of wavenumber $k$ along the segment
     /// with the factor $\operatorname{sinc}(k\ell)$ (a set of points would pass fully the

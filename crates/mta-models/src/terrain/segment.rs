@@ -91,7 +91,7 @@ impl HermiteCell {
 }
 
 /// The integrals from the first node to every node less their trend, $C_i = \int_0^i p -
-/// i\,\bar c$, and the mean cell integral $\bar c$, for `n` cells: without the trend (a
+/// i\\,\bar c$, and the mean cell integral $\bar c$, for `n` cells: without the trend (a
 /// field's offset) the entries stay of the size of the oscillation's integral, so that
 /// differencing them over a short interval loses few digits.
 pub(crate) fn cumulative(n: usize, cell: impl Fn(usize) -> HermiteCell) -> (Vec<f64>, f64) {
@@ -124,7 +124,7 @@ pub(crate) fn hermite_mean(
     ((fb - fa) / du + mean, ha, hb)
 }
 
-/// Value and detrended antiderivative $F(u) = \int_0^u p - u\,\bar c$ of the piecewise
+/// Value and detrended antiderivative $F(u) = \int_0^u p - u\\,\bar c$ of the piecewise
 /// Hermite function with detrended cumulative integrals `cum` ($n$ = `cum.len() - 1` cells of unit width) at $u \ge 0$;
 /// beyond $n$ the cells repeat (a periodic table; the caller keeps $u \le n$ otherwise).
 #[inline(always)]

@@ -237,7 +237,7 @@ impl<P: LongitudinalProfile> LongitudinalProfile for TabulatedProfile<P> {
     }
 
     /// Exact for the interpolant: the difference of its antiderivative (the cumulative
-    /// integral at the nodes, each cell's $\Delta s\,[(h_i + h_{i+1})/2 + \Delta s\,(h^\prime_i -
+    /// integral at the nodes, each cell's $\Delta s\\,[(h_i + h_{i+1})/2 + \Delta s\\,(h^\prime_i -
     /// h^\prime_{i+1})/12]$, plus the Hermite cubic's antiderivative inside the cell) over
     /// the length. An interval reaching outside a non-periodic table takes the exact
     /// profile's mean.

@@ -217,11 +217,11 @@ impl<L: LongitudinalProfile, R: LongitudinalProfile> HeightField for TwoTrack<L,
     /// Exact whenever the blend weight $w$ is constant along the segment: $d_y = 0$ (a
     /// segment along the tracks), or the whole segment on one side beyond a track line. Along
     /// a segment with $d_y \ne 0$ inside the band the weight varies by at most
-    /// $|w^\prime|\,|d_y|\,\ell \le \frac{3}{2b}|d_y|\,\ell$ ($w$ is the cubic blend, not
+    /// $|w^\prime|\\,|d_y|\\,\ell \le \frac{3}{2b}|d_y|\\,\ell$ ($w$ is the cubic blend, not
     /// linear in $y$), so the mean height is off by at most
-    /// $\frac{3}{2b}|d_y|\,\ell\,\max|h_l - h_r|$, the mean slope along $x$ likewise with
+    /// $\frac{3}{2b}|d_y|\\,\ell\\,\max|h_l - h_r|$, the mean slope along $x$ likewise with
     /// $\max|h_l^\prime - h_r^\prime|$, the lateral slope by at most
-    /// $\frac{6}{b^2}|d_y|\,\ell\,\max|h_l - h_r|$ ($|w^{\prime\prime}| \le 6/b^2$); for a
+    /// $\frac{6}{b^2}|d_y|\\,\ell\\,\max|h_l - h_r|$ ($|w^{\prime\prime}| \le 6/b^2$); for a
     /// tyre yawed by 2° ($|d_y| = 0.035$), $\ell = 0.1$ m, $b = 1.86$ m: $3\cdot10^{-3}$
     /// of the tracks' difference.
     fn segment_mean(&self, x: f64, y: f64, d: (f64, f64), half_length: f64) -> (f64, (f64, f64)) {

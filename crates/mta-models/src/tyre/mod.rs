@@ -261,7 +261,7 @@ impl Tyre {
     /// Ground height and slopes under the centre, averaged continuously over the contact
     /// patch along the heading ([`HeightField::segment_mean`] over `patch_length`): the tyre
     /// envelops obstacles shorter than its patch, a harmonic of wavenumber $k$ passing with
-    /// $\operatorname{sinc}(k\,l_p/2)$.
+    /// $\operatorname{sinc}(k\\,l_p/2)$.
     fn enveloped_ground(&self, x: f64, y: f64, axis: &Vec3) -> (f64, f64, f64) {
         // Heading (axis × z, horizontal), unit.
         let scale = 1.0 / (axis.x * axis.x + axis.y * axis.y).sqrt();
