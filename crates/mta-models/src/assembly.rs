@@ -129,6 +129,10 @@ impl Assembly {
         );
         let spin = JointKind::Revolute { axis: Vec3::y() };
         let mut tyres = Vec::new();
+        let rolling_sower = config
+            .sower
+            .as_ref()
+            .is_some_and(|s| s.wheel_spin == WheelSpin::Rolling);
         let mut add_wheel = |b: &mut ModelBuilder,
                              name: &str,
                              parent: &str,
@@ -137,7 +141,7 @@ impl Assembly {
                              tyre: &crate::tyre::TyreParams| {
             b.body(name, wheel_inertia(w));
             b.joint(format!("spin_{name}"), spin, parent, name, place);
-            let tyre = Tyre::new(
+            let mut tyre = Tyre::new(
                 format!("tyre_{name}"),
                 name,
                 format!("spin_{name}"),
@@ -145,6 +149,9 @@ impl Assembly {
                 side_force,
                 Arc::clone(&terrain),
             );
+            if SOWER_WHEELS.contains(&name) && rolling_sower {
+                tyre = tyre.rolling_without_slip();
+            }
             b.force(tyre.clone());
             tyres.push(tyre);
         };

@@ -46,7 +46,7 @@ fn flat() -> Arc<dyn HeightField> {
     Arc::new(Flat::new(0.0))
 }
 
-/// Simulates with DOPRI5 (the run loop's settings) and hands the evaluated workspace and the
+/// Simulates with `auto` (DOPRI5 unless stiff; the run loop's settings) and hands the evaluated workspace and the
 /// joint velocities to `f` at every sample.
 fn simulate_ws(
     a: &Assembly,
@@ -57,7 +57,9 @@ fn simulate_ws(
     mut f: impl FnMut(&Workspace, f64, &[f64]),
 ) -> RunSummary {
     let sim = SimOptions {
-        method: Method::Dopri5,
+        // DOPRI5, continuing with Radau IIA if it finds the run stiff (the free sower-wheel
+        // spins of `steady_wheel_spin_matches_radius_and_skid` are).
+        method: Method::Auto,
         settings: Settings::default()
             .rtol(rtol)
             .atol(1e-8)
@@ -427,10 +429,16 @@ fn constant_articulation_angle_gives_the_steering_circle() {
 #[test]
 fn steady_wheel_spin_matches_radius_and_skid() {
     // Start from the static equilibrium so that the ride oscillation is small and decays.
-    let cfg0 = config(true, 0.0);
-    let (a0, mut s0) = build(&cfg0, flat());
+    // The sower's wheels on their spin dynamics (5), not the preset's rolling constraint, so
+    // that the towed wheels' braking slip is checked too.
+    let dynamic = |speed: f64| {
+        let mut c = config(true, speed);
+        c.sower.as_mut().unwrap().wheel_spin = mta_models::params::WheelSpin::Dynamic;
+        c
+    };
+    let (a0, mut s0) = build(&dynamic(0.0), flat());
     static_solve(&a0, &mut s0);
-    let (a, mut s) = build(&config(true, SPEED), flat());
+    let (a, mut s) = build(&dynamic(SPEED), flat());
     s.q.clone_from(&s0.q);
     let mut last = Vec::new();
     simulate_ws(&a, &s, 20.0, 2.0, 1e-6, |ws, _t, u| {
@@ -779,6 +787,19 @@ fn towed_sower_wheels_roll_without_slip_at_their_design_radius() {
             worst = worst.max((omega * r_e - e1.dot(&vc)).abs());
         }
     });
+    for ty in &a.tyres[4..] {
+        let mut ws = Workspace::new(&a.model);
+        let u = appell::reduced::velocities_from_pseudo(&a.model, &mut ws, 0.0, &s.q, &s.v)
+            .map(|_| ws.u_full().clone_owned())
+            .unwrap();
+        appell::kinematics::update_kinematics(&a.model, &mut ws, &s.q, u.as_slice()).unwrap();
+        let st = ty.state(&ws, u.as_slice());
+        // No slip-based force on a constrained wheel: its longitudinal force is the rolling
+        // resistance (the constraint carries the rest).
+        assert_eq!(st.slip, 0.0);
+        assert!(st.fz > 0.0);
+        assert_eq!(st.fx, st.rolling);
+    }
     println!("rolling sower wheels: max |omega r_e - v_x| {worst:e} m/s");
     assert!(worst < 1e-12, "{worst:e}");
 }

@@ -148,6 +148,8 @@ pub struct Tyre {
     spin_u: Option<usize>,
     params: TyreParams,
     side_force: bool,
+    /// The wheel's spin is held to rolling without slip by a constraint: no slip-based force.
+    rolling: bool,
     terrain: Arc<dyn HeightField>,
     /// The skid polynomial's inverse, prepared once (`Traction::Skid` only).
     skid: Option<SkidInverse>,
@@ -173,12 +175,21 @@ impl Tyre {
             spin_u: None,
             params,
             side_force,
+            rolling: false,
             terrain,
             skid: match params.traction {
                 Traction::Skid(s) => Some(SkidInverse::new(s)),
                 Traction::MagicFormula(_) => None,
             },
         }
+    }
+    /// For a wheel whose spin a rolling constraint ties to its forward speed: the longitudinal
+    /// ground force is then the constraint's reaction, so the tyre adds no slip-based force
+    /// (only the rolling resistance, as a moment on the spin that reaches the frame through the
+    /// constraint) and reports slip 0.
+    pub fn rolling_without_slip(mut self) -> Self {
+        self.rolling = true;
+        self
     }
     /// The parameters.
     pub fn params(&self) -> &TyreParams {
@@ -211,7 +222,11 @@ impl Tyre {
         let vy = vc.dot(&ey);
         let rd = p.free_radius - deflection.max(0.0);
         let vr = w * rd;
-        let slip = (vr - vx) / vr.abs().max(vx.abs()).max(p.slip_speed);
+        let slip = if self.rolling {
+            0.0
+        } else {
+            (vr - vx) / vr.abs().max(vx.abs()).max(p.slip_speed)
+        };
         let mut state = TyreState {
             omega: omega_rel,
             rd,
@@ -229,6 +244,7 @@ impl Tyre {
             return state;
         }
         let mut pk = match (&p.traction, &self.skid) {
+            _ if self.rolling => 0.0,
             (_, Some(inverse)) => inverse.force(slip, fz),
             (Traction::Skid(s), None) => s.force(slip, fz),
             (Traction::MagicFormula(m), _) => m.force(slip, fz),
