@@ -4,8 +4,8 @@
 //! half-frame or the sower frame). Each evaluation the tyre finds, under the wheel centre
 //! $C$, the ground height $h$ and normal $n$ of the terrain, averaged over the contact patch
 //! (a moving-average stand-in for the tyre's enveloping of short obstacles; Schmeitz's
-//! tandem-cam model is the refined form); with $d = (C_z - h)\\,n_z$ the distance of the
-//! centre from the ground's tangent plane:
+//! tandem-cam model is the refined form); with $d = C_z - h$ the height of the centre above
+//! that ground (vertical, as the paper's wheel sees $h(t)$ under it; the force acts along $n$):
 //!
 //! * radial deflection $\Delta r = r_k - d$ and dynamic radius $r_d = r_k - \max(\Delta r, 0)$ (5);
 //! * normal force $F_z = \max(0,\ C_w \Delta r + k_w \dot{\Delta r})$ for $\Delta r > 0$, else 0:
@@ -211,13 +211,17 @@ impl Tyre {
         let n = unit(Vec3::new(-gx, -gy, 1.0));
         let ex = unit(axis.cross(&n));
         let ey = n.cross(&ex);
-        let d = (c.z - h) * n.z;
+        // Vertical distance to the patch-mean ground, as the paper's wheel sees h(t) under it
+        // (eqs. (1), (20)). The distance to the tangent plane, (C_z - h) n_z, would add
+        // -r g^2/2: on steep short waves (seedbed slopes up to 0.57) a second harmonic and
+        // sidebands that no field component has (docs/reproduction.md, "Sensitivity").
+        let d = c.z - h;
         let contact = c - n * d;
         let vc = ws.point_velocity(body, &c);
         let omega_rel = u[self.spin_u.expect("bound")];
         let w = ws.angular_velocity_world(body).dot(&axis);
         let deflection = p.free_radius - d;
-        let ddot = (vc.z - gx * vc.x - gy * vc.y) * n.z;
+        let ddot = vc.z - gx * vc.x - gy * vc.y;
         let vx = vc.dot(&ex);
         let vy = vc.dot(&ey);
         let rd = p.free_radius - deflection.max(0.0);
