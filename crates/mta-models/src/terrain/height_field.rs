@@ -88,74 +88,40 @@ pub trait HeightField: Send + Sync + std::fmt::Debug {
     }
 }
 
-impl<T: HeightField + ?Sized> HeightField for Box<T> {
-    fn h(&self, x: f64, y: f64) -> f64 {
-        (**self).h(x, y)
-    }
-    fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
-        (**self).gradient(x, y)
-    }
-    fn h_and_gradient(&self, x: f64, y: f64) -> (f64, (f64, f64)) {
-        (**self).h_and_gradient(x, y)
-    }
-    fn mean_h_and_gradient(
-        &self,
-        x: f64,
-        y: f64,
-        d: (f64, f64),
-        offsets: &[f64],
-    ) -> (f64, (f64, f64)) {
-        (**self).mean_h_and_gradient(x, y, d, offsets)
-    }
-    fn segment_mean(&self, x: f64, y: f64, d: (f64, f64), half_length: f64) -> (f64, (f64, f64)) {
-        (**self).segment_mean(x, y, d, half_length)
-    }
+/// `HeightField` for a pointer to one: every method forwarded, so that a field behind a `Box`,
+/// an `Arc` or a reference keeps its own (possibly exact, faster) overrides.
+macro_rules! forward_height_field {
+    ($($ptr:ty),*) => {$(
+        impl<T: HeightField + ?Sized> HeightField for $ptr {
+            fn h(&self, x: f64, y: f64) -> f64 {
+                (**self).h(x, y)
+            }
+            fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
+                (**self).gradient(x, y)
+            }
+            fn h_and_gradient(&self, x: f64, y: f64) -> (f64, (f64, f64)) {
+                (**self).h_and_gradient(x, y)
+            }
+            fn mean_h_and_gradient(
+                &self,
+                x: f64,
+                y: f64,
+                d: (f64, f64),
+                offsets: &[f64],
+            ) -> (f64, (f64, f64)) {
+                (**self).mean_h_and_gradient(x, y, d, offsets)
+            }
+            fn segment_mean(
+                &self,
+                x: f64,
+                y: f64,
+                d: (f64, f64),
+                half_length: f64,
+            ) -> (f64, (f64, f64)) {
+                (**self).segment_mean(x, y, d, half_length)
+            }
+        }
+    )*};
 }
 
-impl<T: HeightField + ?Sized> HeightField for Arc<T> {
-    fn h(&self, x: f64, y: f64) -> f64 {
-        (**self).h(x, y)
-    }
-    fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
-        (**self).gradient(x, y)
-    }
-    fn h_and_gradient(&self, x: f64, y: f64) -> (f64, (f64, f64)) {
-        (**self).h_and_gradient(x, y)
-    }
-    fn mean_h_and_gradient(
-        &self,
-        x: f64,
-        y: f64,
-        d: (f64, f64),
-        offsets: &[f64],
-    ) -> (f64, (f64, f64)) {
-        (**self).mean_h_and_gradient(x, y, d, offsets)
-    }
-    fn segment_mean(&self, x: f64, y: f64, d: (f64, f64), half_length: f64) -> (f64, (f64, f64)) {
-        (**self).segment_mean(x, y, d, half_length)
-    }
-}
-
-impl<T: HeightField + ?Sized> HeightField for &T {
-    fn h(&self, x: f64, y: f64) -> f64 {
-        (**self).h(x, y)
-    }
-    fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
-        (**self).gradient(x, y)
-    }
-    fn h_and_gradient(&self, x: f64, y: f64) -> (f64, (f64, f64)) {
-        (**self).h_and_gradient(x, y)
-    }
-    fn mean_h_and_gradient(
-        &self,
-        x: f64,
-        y: f64,
-        d: (f64, f64),
-        offsets: &[f64],
-    ) -> (f64, (f64, f64)) {
-        (**self).mean_h_and_gradient(x, y, d, offsets)
-    }
-    fn segment_mean(&self, x: f64, y: f64, d: (f64, f64), half_length: f64) -> (f64, (f64, f64)) {
-        (**self).segment_mean(x, y, d, half_length)
-    }
-}
+forward_height_field!(Box<T>, Arc<T>, &T);
