@@ -2,9 +2,6 @@
 //! counting global allocator. One test in its own binary, so that no other test thread
 //! allocates while counting.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use appell::dynamics::{
     aba_current, bias, bias_current, crba, forward_dynamics, forward_dynamics_crba, gravity,
     inverse_dynamics, kinetic_energy, mass_matrix, potential_energy,
@@ -13,36 +10,11 @@ use appell::kinematics::{update_kinematics, update_positions};
 use appell::structural::update_structural;
 use appell::{Inertia, JointKind, Model, ModelBuilder, Transform, Vec3, WORLD, Workspace};
 
-struct Counting;
-thread_local! {
-    // Per thread, so that the test harness's own threads are not counted; const-initialised,
-    // so that reading it inside the allocator never allocates.
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "support/counting_alloc.rs"]
+mod counting_alloc;
 
 fn allocs() -> usize {
-    ALLOCS.with(Cell::get)
+    counting_alloc::allocations()
 }
 
 /// Allocations made by `f` (after one warm-up call).

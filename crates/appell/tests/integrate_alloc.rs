@@ -7,36 +7,13 @@ mod integrate_common;
 
 use appell::integrate::{Dop853, Dopri5, Radau5, Rk4, Settings, Simulation, Stepper};
 use integrate_common::*;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ops::ControlFlow;
 
-struct Counting;
-thread_local! {
-    // Per thread, so that the test harness's own threads are not counted; const-initialised,
-    // so that reading it inside the allocator never allocates.
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "support/counting_alloc.rs"]
+mod counting_alloc;
 
 fn allocs() -> usize {
-    ALLOCS.with(Cell::get)
+    counting_alloc::allocations()
 }
 
 fn steps_allocate<St: Stepper>(st: &mut St, n_steps: usize) -> usize {

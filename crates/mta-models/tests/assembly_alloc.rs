@@ -4,8 +4,6 @@
 //! constraints, Magic Formula side forces), over many states of a real run (wheels loaded,
 //! unloaded, partition as chosen there).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ops::ControlFlow;
 use std::sync::Arc;
 
@@ -17,29 +15,8 @@ use mta_models::assembly::{Assembly, AssemblyConfig};
 use mta_models::params::{LateralModel, SowerParams, TractorParams};
 use mta_models::terrain::{HeightField, PaperField};
 
-struct Counting;
-thread_local! {
-    // Per thread, so that the test harness's own threads are not counted; const-initialised,
-    // so that reading it inside the allocator never allocates.
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "support/counting_alloc.rs"]
+mod counting_alloc;
 
 fn check(lateral: LateralModel) {
     let mut tractor = TractorParams::khtz_242k();
@@ -79,7 +56,7 @@ fn check(lateral: LateralModel) {
     let mut dy = vec![0.0; y.len()];
     sys.rhs(*t0, &y, &mut dy).unwrap();
 
-    let before = ALLOCS.with(Cell::get);
+    let before = counting_alloc::allocations();
     let mut acc = 0.0;
     for _ in 0..10 {
         for (t, q, v) in &states {
@@ -91,7 +68,7 @@ fn check(lateral: LateralModel) {
             acc += dy[0];
         }
     }
-    let after = ALLOCS.with(Cell::get);
+    let after = counting_alloc::allocations();
     assert!(acc.is_finite());
     assert_eq!(
         after - before,

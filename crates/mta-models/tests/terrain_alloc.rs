@@ -1,28 +1,9 @@
 //! Evaluating height fields does not allocate.
 
 use mta_models::terrain::{HeightField, Iso8608Class, Iso8608Spec, PaperField, TerrainConfig};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
-struct Counting;
-thread_local! {
-    // Per thread, so that the test harness's own threads are not counted; const-initialised,
-    // so that reading it inside the allocator never allocates.
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "support/counting_alloc.rs"]
+mod counting_alloc;
 
 #[test]
 fn evaluation_is_allocation_free() {
@@ -38,7 +19,7 @@ fn evaluation_is_allocation_free() {
         ),
         Box::new(mta_models::terrain::measured::read_two_track_csv(path, 1.86).unwrap()),
     ];
-    let before = ALLOCS.with(Cell::get);
+    let before = counting_alloc::allocations();
     let mut acc = 0.0;
     for f in &fields {
         for j in 0..1000 {
@@ -49,7 +30,7 @@ fn evaluation_is_allocation_free() {
             acc += gx + gy + h + f.normal(x, y).z;
         }
     }
-    let after = ALLOCS.with(Cell::get);
+    let after = counting_alloc::allocations();
     assert!(acc.is_finite());
     assert_eq!(after, before, "height-field evaluation allocated");
 }

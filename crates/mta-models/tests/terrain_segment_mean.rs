@@ -6,8 +6,6 @@
 //! $|\mathrm{sinc}(kL/2)|$; the default quadrature against the exact means within its
 //! stated bound; no allocation.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::f64::consts::TAU;
 
 use mta_models::terrain::paper_fields::PERIOD;
@@ -17,25 +15,8 @@ use mta_models::terrain::{
     SampledProfile, SpatialHarmonic, TabulatedProfile, TwoTrack,
 };
 
-struct Counting;
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "support/counting_alloc.rs"]
+mod counting_alloc;
 
 /// 5-point Gauss–Legendre on $[-1, 1]$ (Abramowitz & Stegun, table 25.4).
 const GL5: [(f64, f64); 5] = [
@@ -342,7 +323,7 @@ fn evaluation_allocates_nothing() {
         .unwrap();
     let plain = Plain(PaperField::Seedbed.two_track(1.86).unwrap());
     let fields: [&dyn HeightField; 5] = [&tab, &per, &harm, &iso, &plain];
-    let before = ALLOCS.with(Cell::get);
+    let before = counting_alloc::allocations();
     let mut acc = 0.0;
     for f in fields {
         for j in 0..50 {
@@ -351,7 +332,7 @@ fn evaluation_allocates_nothing() {
             acc += h + gx + gy;
         }
     }
-    let after = ALLOCS.with(Cell::get);
+    let after = counting_alloc::allocations();
     assert!(acc.is_finite());
     assert_eq!(after - before, 0, "segment means allocated");
 }

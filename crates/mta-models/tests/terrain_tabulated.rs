@@ -6,8 +6,6 @@
 //! $|h - p| \le \Delta s^4 M_4/384$ and $|h' - p'| \le \sqrt3\,\Delta s^3 M_4/216$, with
 //! $M_4 \le \sum_k |A_k| (2\pi n_k)^4$.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::f64::consts::TAU;
 use std::path::Path;
 
@@ -19,23 +17,8 @@ use mta_models::terrain::{
 };
 
 /// Counts this thread's allocations (per thread: the harness's other tests are not counted).
-struct Counting;
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "support/counting_alloc.rs"]
+mod counting_alloc;
 
 /// Largest height and slope differences between `table` and its exact profile at `n` points
 /// spread irregularly over `[a, b)` (a golden-ratio sequence: no alignment with the grid).
@@ -317,7 +300,7 @@ fn tabulated_evaluation_is_allocation_free() {
             .build_for(Path::new(""), range)
             .unwrap(),
     ];
-    let before = ALLOCS.with(Cell::get);
+    let before = counting_alloc::allocations();
     let mut acc = 0.0;
     for f in &fields {
         // Inside and outside the table (the exact fallback), on and between the tracks.
@@ -328,7 +311,7 @@ fn tabulated_evaluation_is_allocation_free() {
             acc += h + gx + gy + hm + f.h(x, y) + f.normal(x, y).z;
         }
     }
-    let after = ALLOCS.with(Cell::get);
+    let after = counting_alloc::allocations();
     assert!(acc.is_finite());
     assert_eq!(after, before, "tabulated height-field evaluation allocated");
 }
