@@ -555,6 +555,23 @@ pub fn reproduce_figures(
     reproduce_figures_with(out, figures, duration, &Bars::hidden(), on_figure)
 }
 
+/// The `main` of the examples `fig09` ... `fig13`: runs `figure` for the duration given as
+/// the first argument (default [`DEFAULT_DURATION`]) into `out/`, prints its table, and exits
+/// with status 2 and one line on an error.
+pub fn example_main(figure: Figure) {
+    let duration = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse::<f64>().ok())
+        .unwrap_or(DEFAULT_DURATION);
+    let printed = reproduce_figures(Path::new("out"), &[figure], duration, |_, table| {
+        println!("{table}")
+    });
+    if let Err(e) = printed {
+        eprintln!("{}: {e}", figure.name());
+        std::process::exit(2);
+    }
+}
+
 /// [`reproduce_figures`] with progress bars: one for the figures, one for each run.
 pub fn reproduce_figures_with(
     out: &Path,

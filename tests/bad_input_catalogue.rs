@@ -23,6 +23,12 @@ enum Content {
 /// One case: the input kind (for the counts in docs/validation.md), the files to create in
 /// the scratch directory, the arguments (`{D}` stands for the scratch directory, `{M}` for
 /// the workspace root), and the text the one-line error must contain (same substitutions).
+/// A scenario whose field is the profile `p.csv` beside it (the CSV cases' common file).
+const CSV_SCENARIO: (&str, Content) = (
+    "p.toml",
+    Text("[field]\nkind = \"csv\"\npath = \"p.csv\"\n"),
+);
+
 struct Case {
     kind: &'static str,
     files: &'static [(&'static str, Content)],
@@ -398,10 +404,7 @@ const CASES: &[Case] = &[
     Case {
         kind: "profile",
         files: &[
-            (
-                "p.toml",
-                Text("[field]\nkind = \"csv\"\npath = \"p.csv\"\n"),
-            ),
+            CSV_SCENARIO,
             ("p.csv", Text("distance,left\n0,0\n1,0\n2,0\n")),
         ],
         args: &["simulate", "{D}/p.toml", "--out", "{D}/out"],
@@ -411,10 +414,7 @@ const CASES: &[Case] = &[
     Case {
         kind: "profile",
         files: &[
-            (
-                "p.toml",
-                Text("[field]\nkind = \"csv\"\npath = \"p.csv\"\n"),
-            ),
+            CSV_SCENARIO,
             (
                 "p.csv",
                 Text("distance,left,right\n0,0,0\n1,zero,0\n2,0,0\n"),
@@ -427,10 +427,7 @@ const CASES: &[Case] = &[
     Case {
         kind: "profile",
         files: &[
-            (
-                "p.toml",
-                Text("[field]\nkind = \"csv\"\npath = \"p.csv\"\n"),
-            ),
+            CSV_SCENARIO,
             (
                 "p.csv",
                 Text("distance,left,right\n0,0,0\n1,\"0\n5\",0\n2,0,0\n"),
@@ -443,10 +440,7 @@ const CASES: &[Case] = &[
     Case {
         kind: "profile",
         files: &[
-            (
-                "p.toml",
-                Text("[field]\nkind = \"csv\"\npath = \"p.csv\"\n"),
-            ),
+            CSV_SCENARIO,
             ("p.csv", Text("distance,left,right\n0,0,0\n2,0,0\n1,0,0\n")),
         ],
         args: &["simulate", "{D}/p.toml", "--out", "{D}/out"],
@@ -456,10 +450,7 @@ const CASES: &[Case] = &[
     Case {
         kind: "profile",
         files: &[
-            (
-                "p.toml",
-                Text("[field]\nkind = \"csv\"\npath = \"p.csv\"\n"),
-            ),
+            CSV_SCENARIO,
             (
                 "p.csv",
                 Text("distance,left,right\n0,0,0\n1,0,NaN\n2,0,0\n"),
@@ -471,26 +462,14 @@ const CASES: &[Case] = &[
     // A header and no rows.
     Case {
         kind: "profile",
-        files: &[
-            (
-                "p.toml",
-                Text("[field]\nkind = \"csv\"\npath = \"p.csv\"\n"),
-            ),
-            ("p.csv", Text("distance,left,right\n")),
-        ],
+        files: &[CSV_SCENARIO, ("p.csv", Text("distance,left,right\n"))],
         args: &["simulate", "{D}/p.toml", "--out", "{D}/out"],
         needles: &["p.csv", "data row"],
     },
     // An empty file.
     Case {
         kind: "profile",
-        files: &[
-            (
-                "p.toml",
-                Text("[field]\nkind = \"csv\"\npath = \"p.csv\"\n"),
-            ),
-            ("p.csv", Text("")),
-        ],
+        files: &[CSV_SCENARIO, ("p.csv", Text(""))],
         args: &["simulate", "{D}/p.toml", "--out", "{D}/out"],
         needles: &["p.csv"],
     },
@@ -498,10 +477,7 @@ const CASES: &[Case] = &[
     Case {
         kind: "profile",
         files: &[
-            (
-                "p.toml",
-                Text("[field]\nkind = \"csv\"\npath = \"p.csv\"\n"),
-            ),
+            CSV_SCENARIO,
             (
                 "p.csv",
                 Bytes(b"distance,left,right\n0,0,0\n1,0\xe9,0\n2,0,0\n"),
