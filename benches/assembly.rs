@@ -1,5 +1,5 @@
 //! The machine-tractor assembly (`mta_models::assembly`): the tractor KhTZ-242K with the
-//! sower Vega-8 Profi and six wheels (17 joint velocities, 4 constraint rows, 13
+//! sower Vega-8 Profi and six wheels (17 joint velocities, 9 constraint rows, 8
 //! pseudo-velocities), on the paper's seedbed at 2.8 m/s.
 //!
 //! Criterion groups:
@@ -16,6 +16,8 @@
 //! one right-hand side against the target of 2 µs, and the wall time of the 20 s run against
 //! the target of 0.2 s, with the run's evaluation count. Run with
 //! `RUSTFLAGS="-C target-cpu=native" CARGO_TARGET_DIR=target/native cargo bench --bench assembly`.
+//! With `MTA_BENCH_PROFILE=N` in the environment the binary only evaluates the right-hand
+//! side N times (for a profiler such as callgrind).
 
 use std::hint::black_box;
 use std::ops::ControlFlow;
@@ -270,6 +272,18 @@ fn summary(full: &Case, tractor: &Case, flat: &Case) {
 
 fn main() {
     let full = case(true, false);
+    // `MTA_BENCH_PROFILE=N`: N right-hand sides and nothing else, for a profiler
+    // (`valgrind --tool=callgrind --toggle-collect='*reduced_dynamics*'`).
+    if let Some(n) = std::env::var("MTA_BENCH_PROFILE")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+    {
+        let mut ws = prepared(&full);
+        for _ in 0..n {
+            black_box(eval(&full, &mut ws));
+        }
+        return;
+    }
     let tractor = case(false, false);
     let mut c = Criterion::default().configure_from_args();
     criterion_benches(&mut c, &full, &tractor);
