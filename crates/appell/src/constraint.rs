@@ -12,7 +12,8 @@
 //! with $b = 0$ and a body-fixed lateral direction it is a knife edge, the paper's
 //! "instantaneous centre of velocities" of an axle), [`RollingContact`] (a wheel rolling on a
 //! plane without slip, or with a given slip ratio, eq. (1)), and [`DrivenJoint`] (a
-//! rheonomic joint $q_j = f(t)$, e.g. the articulation angle ψ(t)).
+//! rheonomic joint $q_j = f(t)$, e.g. the articulation angle ψ(t)), [`JointCoupling`] (a fixed
+//! linear relation of joint velocities: a gear ratio, a locked driveline, a mimic joint).
 
 use std::fmt::Debug;
 use std::sync::Arc;
@@ -85,6 +86,13 @@ pub trait Constraint: ConstraintClone + Debug + Send + Sync {
     /// Writes $\gamma = \dot b - \dot A u$ from the current kinematics (positions and
     /// velocities `u`).
     fn gamma(&self, model: &Model, ws: &Workspace, t: f64, u: &[f64], gamma: &mut [f64]);
+    /// Whether the rows of $A$ are constant: the same entries at every $q$ and $t$ (only $b$
+    /// may depend on $t$), as for a driven joint or a fixed coupling of joint velocities.
+    /// Such rows are eliminated once per partition rather than at every evaluation
+    /// (`reduced` module); [`gamma`](Self::gamma) must then be $\dot b$. Default `false`.
+    fn constant_rows(&self) -> bool {
+        false
+    }
 }
 
 /// A time function with its first two derivatives, $t \mapsto (f, \dot f, \ddot f)$.
@@ -479,6 +487,84 @@ impl Constraint for DrivenJoint {
     }
     fn gamma(&self, _model: &Model, _ws: &Workspace, t: f64, _u: &[f64], gamma: &mut [f64]) {
         gamma[0] = self.motion.eval(t)[2];
+    }
+    fn constant_rows(&self) -> bool {
+        true
+    }
+}
+
+/// A fixed linear coupling of one-degree-of-freedom joint velocities,
+/// $\sum_k c_k u_{j_k} = \dot f(t)$: a gear or belt ratio ($u_a - r\,u_b = 0$), a mimic joint,
+/// a differential ($u_l + u_r - 2u_c = 0$); $\gamma = \ddot f$. Its row is constant
+/// ([`Constraint::constant_rows`]), so it is eliminated once per partition.
+#[derive(Clone, Debug)]
+pub struct JointCoupling {
+    name: String,
+    joints: Vec<(String, f64)>,
+    columns: Vec<(usize, f64)>,
+    value: TimeFunction,
+}
+
+impl JointCoupling {
+    /// $\sum_k c_k u_{j_k} = 0$ over the pairs (joint name, $c_k$).
+    pub fn new<S: Into<String>>(
+        name: impl Into<String>,
+        joints: impl IntoIterator<Item = (S, f64)>,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            joints: joints.into_iter().map(|(j, c)| (j.into(), c)).collect(),
+            columns: Vec::new(),
+            value: TimeFunction::constant(0.0),
+        }
+    }
+    /// The right-hand side from $f(t)$: $\sum_k c_k u_{j_k} = \dot f(t)$, so that
+    /// $\sum_k c_k q_{j_k} - f(t)$ stays at its initial value.
+    pub fn with_value(mut self, f: TimeFunction) -> Self {
+        self.value = f;
+        self
+    }
+}
+
+impl Constraint for JointCoupling {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn dim(&self) -> usize {
+        1
+    }
+    fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
+        self.columns.clear();
+        for (joint, c) in &self.joints {
+            let j = model
+                .joint(joint)
+                .filter(|j| j.nu() == 1)
+                .ok_or_else(|| UnknownReference {
+                    kind: crate::ElementKind::Joint,
+                    name: joint.clone(),
+                })?;
+            self.columns.push((j.u_index, *c));
+        }
+        Ok(())
+    }
+    fn rows(
+        &self,
+        _model: &Model,
+        _ws: &Workspace,
+        t: f64,
+        mut a: DMatrixViewMut<'_, f64>,
+        b: &mut [f64],
+    ) {
+        for &(col, c) in &self.columns {
+            a[(0, col)] += c;
+        }
+        b[0] = self.value.eval(t)[1];
+    }
+    fn gamma(&self, _model: &Model, _ws: &Workspace, t: f64, _u: &[f64], gamma: &mut [f64]) {
+        gamma[0] = self.value.eval(t)[2];
+    }
+    fn constant_rows(&self) -> bool {
+        true
     }
 }
 

@@ -104,7 +104,7 @@
 //! | every buffer of an evaluation, and its results | [`Workspace`]: poses, velocities, $W_C$, $W_\omega$, $M$, $h$, $A$, $b$, $\gamma$, $G$, $g$, $\tilde M$, $\tilde F$, $\dot v$ |
 //! | kinematics and structural matrices | [`kinematics::update_kinematics`], [`structural::update_structural`], [`Workspace::w_c`], [`Workspace::w_omega`], [`structural::point_jacobian`] |
 //! | the unconstrained equations $M\dot u + h = \tau$ | [`dynamics`]: [`crba`](dynamics::crba), [`bias`](dynamics::bias), [`inverse_dynamics`](dynamics::inverse_dynamics), [`forward_dynamics`](dynamics::forward_dynamics) (ABA), [`forward_dynamics_crba`](dynamics::forward_dynamics_crba) |
-//! | a velocity constraint $A u = b$ with $\gamma = \dot b - \dot A u$ | the [`Constraint`] trait (`rows` writes $A$, $b$; `gamma` writes $\gamma$); built in: [`PointVelocity`] (knife edge, no side slip), [`RollingContact`] (thin wheel on a [`Plane`], optional slip), [`DrivenJoint`] (prescribed $q_j(t)$ from a [`TimeFunction`]) |
+//! | a velocity constraint $A u = b$ with $\gamma = \dot b - \dot A u$ | the [`Constraint`] trait (`rows` writes $A$, $b$; `gamma` writes $\gamma$); built in: [`PointVelocity`] (knife edge, no side slip), [`RollingContact`] (thin wheel on a [`Plane`], optional slip), [`DrivenJoint`] (prescribed $q_j(t)$ from a [`TimeFunction`]), [`JointCoupling`] (gear ratios, locked drivelines) |
 //! | an applied load that depends on the state (spring, damper, tyre, soil, drive) | the [`ForceElement`] trait (`apply` adds forces through [`Workspace::apply_force`] and joint forces into `tau`); built in: [`JointSpringDamper`] |
 //! | pseudo-velocities and the reduced equations | [`reduced`]: [`choose_partition`](reduced::choose_partition), [`set_partition`](reduced::set_partition), [`velocities_from_pseudo`](reduced::velocities_from_pseudo), [`reduced_dynamics`](reduced::reduced_dynamics) |
 //! | time integration of any ODE | [`integrate`]: the `OdeSystem` trait, steppers `Dopri5`, `Dop853`, `Rk4`, `Radau5`, the `Simulation` driver (samples, events, hooks) |
@@ -168,7 +168,8 @@ pub mod workspace;
 
 pub use builder::{ModelBuilder, WORLD};
 pub use constraint::{
-    Constraint, Direction, DrivenJoint, Plane, PointVelocity, RollingContact, TimeFunction,
+    Constraint, Direction, DrivenJoint, JointCoupling, Plane, PointVelocity, RollingContact,
+    TimeFunction,
 };
 pub use error::{DynamicsError, ElementKind, InertiaViolation, ModelError, PlacementViolation};
 pub use force::{ForceElement, ForceFault, JointSpringDamper};

@@ -16,8 +16,9 @@ use appell::reduced::{choose_partition, reduced_dynamics, set_partition, velocit
 use appell::simulation::{Method, SimOptions, simulate};
 use appell::spatial::axis_angle;
 use appell::{
-    Direction, DrivenJoint, DynamicsError, Inertia, JointKind, Mat3, Model, ModelBuilder, Plane,
-    PointVelocity, RollingContact, State, TimeFunction, Transform, Vec3, WORLD, Workspace,
+    Direction, DrivenJoint, DynamicsError, Inertia, JointCoupling, JointKind, Mat3, Model,
+    ModelBuilder, Plane, PointVelocity, RollingContact, State, TimeFunction, Transform, Vec3,
+    WORLD, Workspace,
 };
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
@@ -869,6 +870,127 @@ fn driven_joint_in_random_trees_matches_multiplier_form() {
         }
     }
     assert!(checked >= 40, "only {checked} usable draws");
+}
+
+/// Constant rows eliminated once per partition (a gear-type [`JointCoupling`] between two new
+/// leaves, a [`DrivenJoint`] on one of them, random knife edges) against the multiplier form;
+/// the coupling's row has two entries, so its elimination fills the other rows (P ≠ 0).
+#[test]
+fn joint_coupling_in_random_trees_matches_multiplier_form() {
+    let mut checked = 0;
+    for seed in 0..60u64 {
+        let base = tree_from_seed(2 + (seed as usize % 4), 2000 + seed);
+        let mut rng = Rng(seed ^ 0x5eed);
+        let mut b = ModelBuilder::new();
+        for body in base.model.bodies() {
+            b.body(&body.name, body.inertia);
+            let parent = body
+                .parent
+                .map_or(WORLD.to_string(), |p| base.model.body(p).name.clone());
+            b.joint(
+                &body.joint.name,
+                body.joint.kind,
+                parent,
+                &body.name,
+                body.joint.placement,
+            );
+        }
+        for leaf in ["la", "lb", "lc"] {
+            b.body(leaf, Inertia::diagonal(1.0, rng.vec3(0.3), 0.1, 0.2, 0.15));
+            let parent = base.model.bodies()[rng.index(base.model.n_bodies())]
+                .name
+                .clone();
+            b.joint(
+                format!("j_{leaf}"),
+                JointKind::Revolute { axis: rng.unit() },
+                parent,
+                leaf,
+                Transform::from_xyz_rpy(rng.vec3(0.5), rng.vec3(1.0)),
+            );
+        }
+        let ratio = rng.uniform(0.5, 3.0);
+        b.constraint(
+            JointCoupling::new("gear", [("j_la", 1.0), ("j_lb", -ratio)])
+                .with_value(TimeFunction::new(|t| [0.0, 0.3 * t.cos(), -0.3 * t.sin()])),
+        );
+        b.constraint(DrivenJoint::new(
+            "drive",
+            "j_lc",
+            TimeFunction::new(|t| [t.sin(), t.cos(), -t.sin()]),
+        ));
+        b.constraint(PointVelocity::knife_edge(
+            "edge",
+            "la",
+            rng.vec3(0.3),
+            rng.unit(),
+        ));
+        let model = b.build().unwrap();
+        let q: Vec<f64> = (0..model.nq()).map(|_| rng.uniform(-1.2, 1.2)).collect();
+        let v: Vec<f64> = (0..model.nv()).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        let tau: Vec<f64> = (0..model.nu()).map(|_| rng.uniform(-3.0, 3.0)).collect();
+        let s = Sample {
+            model,
+            t: rng.uniform(0.0, 2.0),
+            q,
+            v,
+            tau,
+        };
+        match check_sample(&s) {
+            Ok(true) => checked += 1,
+            Ok(false) => {}
+            Err(msg) => panic!("seed {seed}: {msg}"),
+        }
+    }
+    assert!(checked >= 40, "only {checked} usable draws");
+}
+
+/// A named partition that makes a coupled velocity independent and its partner dependent
+/// gives the same accelerations as the chosen one (same $u$).
+#[test]
+fn named_partition_through_a_coupling() {
+    let mut b = ModelBuilder::new();
+    b.body(
+        "a",
+        Inertia::diagonal(1.0, Vec3::new(0.1, 0.0, 0.0), 0.1, 0.2, 0.3),
+    );
+    b.body(
+        "b",
+        Inertia::diagonal(2.0, Vec3::new(0.0, 0.2, 0.0), 0.2, 0.1, 0.3),
+    );
+    b.joint(
+        "ja",
+        JointKind::Revolute { axis: Vec3::z() },
+        WORLD,
+        "a",
+        Transform::identity(),
+    );
+    b.joint(
+        "jb",
+        JointKind::Revolute { axis: Vec3::x() },
+        "a",
+        "b",
+        Transform::from_xyz_rpy(Vec3::new(0.5, 0.0, 0.0), Vec3::zeros()),
+    );
+    b.constraint(JointCoupling::new("gear", [("ja", 2.0), ("jb", -1.0)]));
+    let model = b.build().unwrap();
+    let q = [0.3, -0.4];
+    let mut udots = Vec::new();
+    for indep in ["ja", "jb"] {
+        let mut ws = Workspace::new(&model);
+        set_partition(&model, &mut ws, 0.0, &q, &[indep]).unwrap();
+        // u = (0.5, 1.0) satisfies 2 u_a - u_b = 0.
+        let v = [if indep == "ja" { 0.5 } else { 1.0 }];
+        reduced_dynamics(&model, &mut ws, 0.0, &q, &v, Some(&[0.7, -0.2])).unwrap();
+        assert!((ws.u_full()[0] - 0.5).abs() < 1e-15 && (ws.u_full()[1] - 1.0).abs() < 1e-15);
+        udots.push(ws.udot_full().clone());
+    }
+    let d = (&udots[0] - &udots[1]).amax();
+    assert!(
+        d < 1e-12 * udots[0].amax(),
+        "udot differs by {d:e}: {udots:?}"
+    );
+    // The coupling holds in the accelerations too.
+    assert!((2.0 * udots[0][0] - udots[0][1]).abs() < 1e-12 * udots[0].amax());
 }
 
 /// Draws that once failed the property above (kept as regressions).

@@ -155,6 +155,9 @@ impl appell::Constraint for DrivelineLock {
     fn gamma(&self, _model: &Model, _ws: &Workspace, _t: f64, _u: &[f64], gamma: &mut [f64]) {
         gamma.fill(0.0);
     }
+    fn constant_rows(&self) -> bool {
+        true
+    }
 }
 
 /// Velocity columns of the one-degree-of-freedom joints `joints`.

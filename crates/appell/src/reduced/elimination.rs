@@ -1,0 +1,565 @@
+//! The constraint elimination behind the pseudo-velocities: the partition of the joint
+//! velocities, the LU factors of the dependent block, and the dependent rows of $G$, $g$, $w$.
+//!
+//! Rows with constant coefficients ([`Constraint::constant_rows`]: a driven joint, a fixed
+//! coupling of joint velocities such as a locked driveline) are eliminated once per partition.
+//! With their dependent columns $D_0$, the other columns $R$ and $E_0 = A_{0,D_0}^{-1}$,
+//! $$u_{D_0} = P\\,u_R + E_0\\, b_0,\qquad P = -E_0 A_{0,R},$$
+//! and the remaining $m_1$ rows become
+//! $$A_1' u_R = b_1',\qquad A_1' = A_{1,R} + A_{1,D_0} P,\qquad
+//!   b_1' = b_1 - A_{1,D_0} E_0\\, b_0,$$
+//! of which only the $m_1 \times m_1$ dependent block is factored at every evaluation. $P$ is
+//! sparse (a driven joint's row of $P$ is zero, a coupling's has one entry), so forming
+//! $A_1'$ costs little more than gathering $A_1$.
+//!
+//! [`Constraint::constant_rows`]: crate::constraint::Constraint::constant_rows
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::DynamicsError;
+use crate::model::Model;
+
+use super::{RANK_TOL, add_combination, max_abs};
+
+/// `pos` of a column in $D_0$ (not a column of the factored system).
+const IN_D0: usize = usize::MAX;
+
+/// Preallocated buffers of the reduced equations.
+#[derive(Clone, Debug)]
+pub(crate) struct Reduced {
+    /// Constraint rows $m$, of which `m0` have constant coefficients.
+    pub m: usize,
+    pub m0: usize,
+    pub a: DMatrix<f64>,
+    pub b: DVector<f64>,
+    pub gamma: DVector<f64>,
+    pub row_owner: Vec<usize>,
+    /// Rows of $A$ with constant coefficients, in their pivot order, then the others.
+    pub r0: Vec<usize>,
+    pub r1: Vec<usize>,
+    /// Independent and dependent velocities, each sorted (the public view of the partition).
+    pub indep: Vec<usize>,
+    pub dep: Vec<usize>,
+    /// Dependent columns of the constant rows ($D_0$, aligned with the columns of $E_0$'s
+    /// inverse) and of the others ($D_1$, the unknowns of the factored system).
+    pub d0: Vec<usize>,
+    pub d1: Vec<usize>,
+    /// Per velocity: its column in [`aug`](Self::aug) (`j < m1`: $D_1$, else
+    /// $m_1 + $ its index in `indep`), or [`IN_D0`].
+    pub pos: Vec<usize>,
+    /// $E_0$, row-major $m_0 \times m_0$: $u_{D_0} = P u_R + E_0 b_0$ ($b_0$ in `r0` order).
+    pub e0: Vec<f64>,
+    /// The non-zeros $(c, P_{ic})$ of row $i$ of $P$ at `p_list[p_off[i]..p_off[i + 1]]`.
+    pub p_off: Vec<usize>,
+    pub p_list: Vec<(usize, f64)>,
+    /// $E_0 b_0$ and $E_0 \gamma_0$ of the current evaluation.
+    pub t0: Vec<f64>,
+    pub w0: Vec<f64>,
+    /// Smallest pivot of the constant block (absolute).
+    pub pivot0: f64,
+    /// Row-major $m_1 \times (m_1 + n_v + 1)$: $[A_{1,D_1}'\\;\\; -A_{1,I}'\\;\\; b_1']$ (row $k$
+    /// from row `r1[k]` of $A$) eliminated in place by [`factor`](Self::factor): the LU
+    /// factors (multipliers below the diagonal), then, after [`form_g`](Self::form_g), the
+    /// rows of $[G\\;\\; g]$ of `d1`.
+    pub aug: Vec<f64>,
+    pub piv: Vec<usize>,
+    /// Row-major $m \times (n_v + 1)$: the rows of $[G\\;\\; g]$ of the dependent velocities
+    /// `gcols` ($D_1$, then $D_0$).
+    pub gd: Vec<f64>,
+    pub gcols: Vec<usize>,
+    /// Rows of [`gd`](Self::gd) whose $G$ part is not structurally zero (a driven joint's is),
+    /// their velocities `gpc` and their $G$ parts packed row-major in `gp` ($n_v$ each).
+    pub gactive: Vec<usize>,
+    pub gpc: Vec<usize>,
+    pub gp: Vec<f64>,
+    /// Scratch for one coefficient per row of `gp`.
+    pub coef: Vec<f64>,
+    pub work: DMatrix<f64>,
+    pub work_b: DVector<f64>,
+    pub rows: Vec<usize>,
+    pub cols: Vec<usize>,
+    pub gmat: DMatrix<f64>,
+    pub gvec: DVector<f64>,
+    pub w: DVector<f64>,
+    pub u: DVector<f64>,
+    pub udot: DVector<f64>,
+    pub tau: DVector<f64>,
+    /// $M G$, row-major in the buffer ($n_u$ rows of $n_v$).
+    pub mg: DMatrix<f64>,
+    pub mred: DMatrix<f64>,
+    pub fred: DVector<f64>,
+    pub vdot: DVector<f64>,
+    pub tmp: DVector<f64>,
+    pub quality: f64,
+    pub best_quality: f64,
+    pub chosen: bool,
+}
+
+impl Reduced {
+    pub(crate) fn new(model: &Model) -> Self {
+        let (m, nu) = (model.n_constraint_rows(), model.nu());
+        let nv = nu - m;
+        let mut row_owner = Vec::with_capacity(m);
+        let (mut r0, mut r1) = (Vec::with_capacity(m), Vec::with_capacity(m));
+        for (i, c) in model.constraints().iter().enumerate() {
+            for _ in 0..c.dim() {
+                let list = if c.constant_rows() { &mut r0 } else { &mut r1 };
+                list.push(row_owner.len());
+                row_owner.push(i);
+            }
+        }
+        let (m0, m1) = (r0.len(), r1.len());
+        Self {
+            m,
+            m0,
+            a: DMatrix::zeros(m, nu),
+            b: DVector::zeros(m),
+            gamma: DVector::zeros(m),
+            row_owner,
+            r0,
+            r1,
+            indep: (0..nv).collect(),
+            dep: (nv..nu).collect(),
+            d0: vec![0; m0],
+            d1: vec![0; m1],
+            pos: vec![IN_D0; nu],
+            e0: vec![0.0; m0 * m0],
+            p_off: vec![0; m0 + 1],
+            p_list: Vec::with_capacity(m0 * nu),
+            t0: vec![0.0; m0],
+            w0: vec![0.0; m0],
+            pivot0: f64::INFINITY,
+            aug: vec![0.0; m1 * (m1 + nv + 1)],
+            piv: vec![0; m1],
+            gd: vec![0.0; m * (nv + 1)],
+            gcols: vec![0; m],
+            gactive: Vec::with_capacity(m),
+            gpc: Vec::with_capacity(m),
+            gp: Vec::with_capacity(m * nv),
+            coef: vec![0.0; m],
+            work: DMatrix::zeros(m, nu),
+            work_b: DVector::zeros(m),
+            rows: vec![0; m],
+            cols: vec![0; nu],
+            gmat: DMatrix::zeros(nu, nv),
+            gvec: DVector::zeros(nu),
+            w: DVector::zeros(nu),
+            u: DVector::zeros(nu),
+            udot: DVector::zeros(nu),
+            tau: DVector::zeros(nu),
+            mg: DMatrix::zeros(nu, nv),
+            mred: DMatrix::zeros(nv, nv),
+            fred: DVector::zeros(nv),
+            vdot: DVector::zeros(nv),
+            tmp: DVector::zeros(nu),
+            quality: 1.0,
+            best_quality: 1.0,
+            chosen: m == 0,
+        }
+    }
+
+    fn m1(&self) -> usize {
+        self.m - self.m0
+    }
+
+    fn nv(&self) -> usize {
+        self.indep.len()
+    }
+
+    /// Row stride of [`aug`](Self::aug).
+    fn stride(&self) -> usize {
+        self.m1() + self.nv() + 1
+    }
+
+    /// The dependent velocities and their rows of $[G\\;\\; g]$ ($n_v + 1$ entries each).
+    pub(crate) fn g_rows(&self) -> impl Iterator<Item = (usize, &[f64])> {
+        self.gcols
+            .iter()
+            .copied()
+            .zip(self.gd.chunks_exact(self.nv() + 1))
+    }
+
+    /// Complete-pivoting elimination on a copy of $A$, the constant rows first, over the
+    /// first `ncand` columns of `cols` (set by the caller: every column to choose a partition,
+    /// the named dependent ones to check it). Leaves the pivot rows and columns in
+    /// `rows`/`cols` and returns the smallest pivot relative to the largest entry of $A$, or
+    /// an error naming the rows that could not be pivoted (redundant or conflicting). Also
+    /// returns the smallest absolute pivot of the constant rows (for [`pivot0`](Self::pivot0)).
+    pub(crate) fn pivot(
+        &mut self,
+        model: &Model,
+        ncand: usize,
+    ) -> Result<(f64, f64), DynamicsError> {
+        let (m, m0) = (self.m, self.m0);
+        self.work.copy_from(&self.a);
+        self.work_b.copy_from(&self.b);
+        for (r, &row) in self.rows.iter_mut().zip(self.r0.iter().chain(&self.r1)) {
+            *r = row;
+        }
+        let scale = max_abs(self.a.as_slice()).max(f64::MIN_POSITIVE);
+        let (mut min_pivot, mut min_pivot0) = (f64::INFINITY, f64::INFINITY);
+        for k in 0..m {
+            let rend = if k < m0 { m0 } else { m };
+            let (mut pr, mut pc, mut best) = (k, k, -1.0);
+            for r in k..rend {
+                for c in k..ncand {
+                    let x = self.work[(self.rows[r], self.cols[c])].abs();
+                    if x > best {
+                        (pr, pc, best) = (r, c, x);
+                    }
+                }
+            }
+            if best <= RANK_TOL * scale {
+                let bscale = max_abs(self.b.as_slice()).max(1.0);
+                let conflicting = (k..m).any(|r| self.work_b[self.rows[r]].abs() > 1e-9 * bscale);
+                let names = self.dependency_names(model, k);
+                return Err(if conflicting {
+                    DynamicsError::ConflictingConstraints { constraints: names }
+                } else {
+                    DynamicsError::RedundantConstraints { constraints: names }
+                });
+            }
+            min_pivot = min_pivot.min(best);
+            if k < m0 {
+                min_pivot0 = min_pivot0.min(best);
+            }
+            self.rows.swap(k, pr);
+            self.cols.swap(k, pc);
+            let (prow, pcol) = (self.rows[k], self.cols[k]);
+            let p = self.work[(prow, pcol)];
+            for r in k + 1..m {
+                let row = self.rows[r];
+                let f = self.work[(row, pcol)] / p;
+                if f != 0.0 {
+                    for c in k..self.cols.len() {
+                        let col = self.cols[c];
+                        self.work[(row, col)] -= f * self.work[(prow, col)];
+                    }
+                    self.work_b[row] -= f * self.work_b[prow];
+                }
+            }
+        }
+        Ok((if m == 0 { 1.0 } else { min_pivot / scale }, min_pivot0))
+    }
+
+    /// Error path of [`pivot`](Self::pivot), after `k` pivots: the names of the constraints
+    /// whose rows take part in the linear dependencies, i.e. each unpivoted row together with
+    /// the pivoted rows it is a combination of. Replays the elimination on $A$ while tracking
+    /// the row combinations (allocates; errors only).
+    fn dependency_names(&self, model: &Model, k: usize) -> Vec<String> {
+        let (m, nu) = (self.m, self.a.ncols());
+        let mut w = self.a.clone();
+        let mut comb = DMatrix::<f64>::identity(m, m);
+        for i in 0..k {
+            let (prow, pcol) = (self.rows[i], self.cols[i]);
+            let p = w[(prow, pcol)];
+            for &row in &self.rows[i + 1..m] {
+                let f = w[(row, pcol)] / p;
+                if f != 0.0 {
+                    for c in 0..nu {
+                        w[(row, c)] -= f * w[(prow, c)];
+                    }
+                    for c in 0..m {
+                        comb[(row, c)] -= f * comb[(prow, c)];
+                    }
+                }
+            }
+        }
+        let mut involved = vec![false; m];
+        for &row in &self.rows[k..m] {
+            let big = (0..m).fold(0.0f64, |s, c| s.max(comb[(row, c)].abs()));
+            for (c, flag) in involved.iter_mut().enumerate() {
+                if comb[(row, c)].abs() > 1e-8 * big {
+                    *flag = true;
+                }
+            }
+        }
+        let mut names: Vec<String> = Vec::new();
+        for (r, _) in involved.iter().enumerate().filter(|(_, f)| **f) {
+            let name = model.constraints()[self.row_owner[r]].name();
+            if !names.iter().any(|n| n == name) {
+                names.push(name.to_string());
+            }
+        }
+        names
+    }
+
+    /// Adopts the pivots of [`pivot`](Self::pivot) as the partition: $D_0$, $D_1$, the
+    /// independent velocities, $E_0$ and $P$ from the constant rows of the current $A$.
+    pub(crate) fn adopt_pivots(&mut self) -> Result<(), DynamicsError> {
+        let (m, m0, nu) = (self.m, self.m0, self.a.ncols());
+        let m1 = m - m0;
+        self.r0.copy_from_slice(&self.rows[..m0]);
+        self.r1.copy_from_slice(&self.rows[m0..m]);
+        self.d0.copy_from_slice(&self.cols[..m0]);
+        self.d1.copy_from_slice(&self.cols[m0..m]);
+        self.dep.copy_from_slice(&self.cols[..m]);
+        self.dep.sort_unstable();
+        self.indep.copy_from_slice(&self.cols[m..]);
+        self.indep.sort_unstable();
+        self.pos.fill(IN_D0);
+        for (j, &c) in self.d1.iter().enumerate() {
+            self.pos[c] = j;
+        }
+        for (j, &c) in self.indep.iter().enumerate() {
+            self.pos[c] = m1 + j;
+        }
+        self.gcols[..m1].copy_from_slice(&self.d1);
+        self.gcols[m1..].copy_from_slice(&self.d0);
+        self.invert_constant_block()?;
+        // P = -E0 A0_R, kept sparse.
+        self.p_list.clear();
+        self.gactive.clear();
+        self.gactive.extend(0..m1);
+        let a = self.a.as_slice();
+        for i in 0..m0 {
+            self.p_off[i] = self.p_list.len();
+            for c in (0..nu).filter(|&c| self.pos[c] != IN_D0) {
+                let p: f64 = -(0..m0)
+                    .map(|k| self.e0[i * m0 + k] * a[c * m + self.r0[k]])
+                    .sum::<f64>();
+                if p != 0.0 {
+                    self.p_list.push((c, p));
+                }
+            }
+            if self.p_list.len() > self.p_off[i] {
+                self.gactive.push(m1 + i);
+            }
+        }
+        self.p_off[m0] = self.p_list.len();
+        self.gpc.clear();
+        self.gpc.extend(self.gactive.iter().map(|&r| self.gcols[r]));
+        self.gp.resize(self.gactive.len() * (nu - m), 0.0);
+        Ok(())
+    }
+
+    /// $E_0 = A_{0,D_0}^{-1}$ (rows `r0`, columns `d0`) by Gauss–Jordan elimination with
+    /// partial pivoting (once per partition).
+    fn invert_constant_block(&mut self) -> Result<(), DynamicsError> {
+        let m0 = self.m0;
+        let mut blk: Vec<f64> = (0..m0 * m0)
+            .map(|x| self.a[(self.r0[x / m0], self.d0[x % m0])])
+            .collect();
+        let inv = &mut self.e0;
+        inv.fill(0.0);
+        for i in 0..m0 {
+            inv[i * m0 + i] = 1.0;
+        }
+        for k in 0..m0 {
+            let p = (k..m0)
+                .max_by(|&x, &y| blk[x * m0 + k].abs().total_cmp(&blk[y * m0 + k].abs()))
+                .unwrap_or(k);
+            if blk[p * m0 + k] == 0.0 {
+                return Err(DynamicsError::SingularPartition);
+            }
+            for c in 0..m0 {
+                blk.swap(k * m0 + c, p * m0 + c);
+                inv.swap(k * m0 + c, p * m0 + c);
+            }
+            let d = blk[k * m0 + k];
+            for c in 0..m0 {
+                blk[k * m0 + c] /= d;
+                inv[k * m0 + c] /= d;
+            }
+            for r in (0..m0).filter(|&r| r != k) {
+                let f = blk[r * m0 + k];
+                if f != 0.0 {
+                    for c in 0..m0 {
+                        blk[r * m0 + c] -= f * blk[k * m0 + c];
+                        inv[r * m0 + c] -= f * inv[k * m0 + c];
+                    }
+                }
+            }
+        }
+        // Rows of E0 are indexed by d0, its columns by r0: u_{d0[i]} = sum_k E0[i][k] b0[k].
+        Ok(())
+    }
+
+    /// $y = E_0 x_0$ with $x_0$ the entries of `x` on the constant rows.
+    fn apply_e0(e0: &[f64], r0: &[usize], x: &[f64], y: &mut [f64]) {
+        let m0 = r0.len();
+        for (i, yi) in y.iter_mut().enumerate() {
+            *yi = (0..m0).map(|k| e0[i * m0 + k] * x[r0[k]]).sum();
+        }
+    }
+
+    /// Forms $[A_{1,D_1}'\\; -A_{1,I}'\\; b_1']$ from the current $A$, $b$ and factors it
+    /// (LU with partial pivoting, which also runs the forward substitution of $G$ and $g$);
+    /// the smallest pivot relative to the largest entry of $A$, or `None` when singular.
+    pub(crate) fn factor(&mut self) -> Option<f64> {
+        let (m, m0) = (self.m, self.m0);
+        let (m1, st) = (self.m1(), self.stride());
+        let a = self.a.as_slice();
+        Self::apply_e0(&self.e0, &self.r0, self.b.as_slice(), &mut self.t0);
+        let scale = max_abs(a).max(f64::MIN_POSITIVE);
+        if m1 == 0 {
+            return Some(if m0 == 0 { 1.0 } else { self.pivot0 / scale });
+        }
+        for (row, &r) in self.aug.chunks_exact_mut(st).zip(&self.r1) {
+            let (ad, rest) = row.split_at_mut(m1);
+            for (x, &col) in ad.iter_mut().zip(&self.d1) {
+                *x = a[col * m + r];
+            }
+            for (x, &col) in rest.iter_mut().zip(&self.indep) {
+                *x = -a[col * m + r];
+            }
+            let mut br = self.b[r];
+            for (i, &c0) in self.d0.iter().enumerate() {
+                let c = a[c0 * m + r];
+                if c != 0.0 {
+                    br -= c * self.t0[i];
+                    for &(col, p) in &self.p_list[self.p_off[i]..self.p_off[i + 1]] {
+                        let j = self.pos[col];
+                        row[j] += if j < m1 { c * p } else { -c * p };
+                    }
+                }
+            }
+            row[st - 1] = br;
+        }
+        let aug = &mut self.aug;
+        let mut min_pivot = self.pivot0;
+        for k in 0..m1 {
+            let mut p = k;
+            for r in k + 1..m1 {
+                if aug[r * st + k].abs() > aug[p * st + k].abs() {
+                    p = r;
+                }
+            }
+            self.piv[k] = p;
+            if p != k {
+                let (lo, hi) = aug.split_at_mut(p * st);
+                lo[k * st..k * st + st].swap_with_slice(&mut hi[..st]);
+            }
+            let d = aug[k * st + k];
+            if d.abs() <= RANK_TOL * scale {
+                return None;
+            }
+            min_pivot = min_pivot.min(d.abs());
+            let (top, bottom) = aug.split_at_mut((k + 1) * st);
+            let pivot = &top[k * st + k + 1..];
+            for row in bottom.chunks_exact_mut(st) {
+                let f = row[k] / d;
+                row[k] = f;
+                // Sparse rows (a knife edge touches a few velocities): nothing to do (up to
+                // the sign of zero entries).
+                if f == 0.0 {
+                    continue;
+                }
+                for (x, y) in row[k + 1..].iter_mut().zip(pivot) {
+                    *x -= f * y;
+                }
+            }
+        }
+        Some(min_pivot / scale)
+    }
+
+    /// Solves $A_{1,D_1}' x = y$ in place (`y` of length $m_1$) with the factors of
+    /// [`factor`](Self::factor).
+    fn solve(&self, y: &mut [f64]) {
+        let (m1, st) = (self.m1(), self.stride());
+        let lu = &self.aug;
+        for (k, &p) in self.piv.iter().enumerate() {
+            y.swap(k, p);
+        }
+        for i in 0..m1 {
+            let mut s = y[i];
+            for (l, yk) in lu[i * st..i * st + i].iter().zip(&y[..i]) {
+                s -= l * yk;
+            }
+            y[i] = s;
+        }
+        for i in (0..m1).rev() {
+            let row = &lu[i * st..i * st + m1];
+            let mut s = y[i];
+            for (u, yk) in row[i + 1..].iter().zip(&y[i + 1..m1]) {
+                s -= u * yk;
+            }
+            y[i] = s / row[i];
+        }
+    }
+
+    /// Forms the dependent rows of $[G\\;\\; g]$ ([`gd`](Self::gd)): back substitution on
+    /// the right-hand sides of [`aug`](Self::aug) for $D_1$, then $P$ applied for $D_0$;
+    /// also the full $G$, $g$ for [`Workspace::g`](crate::Workspace::g).
+    pub(crate) fn form_g(&mut self) {
+        let (m1, nv, st) = (self.m1(), self.nv(), self.stride());
+        let wd = nv + 1;
+        for i in (0..m1).rev() {
+            let (head, tail) = self.aug.split_at_mut((i + 1) * st);
+            let (u, x) = head[i * st..].split_at_mut(m1);
+            // x -= sum_{k > i} u_ik x_k, k ascending.
+            add_combination(x, m1 - i - 1, |t| {
+                (&tail[t * st + m1..t * st + st], -u[i + 1 + t])
+            });
+            let d = u[i];
+            for xi in x.iter_mut() {
+                *xi /= d;
+            }
+        }
+        let (g1, g0) = self.gd.split_at_mut(m1 * wd);
+        for (dst, src) in g1.chunks_exact_mut(wd).zip(self.aug.chunks_exact(st)) {
+            dst.copy_from_slice(&src[m1..]);
+        }
+        for (i, row) in g0.chunks_exact_mut(wd).enumerate() {
+            row.fill(0.0);
+            row[nv] = self.t0[i];
+            for &(col, p) in &self.p_list[self.p_off[i]..self.p_off[i + 1]] {
+                let j = self.pos[col];
+                if j < m1 {
+                    for (x, y) in row.iter_mut().zip(&g1[j * wd..j * wd + wd]) {
+                        *x += p * y;
+                    }
+                } else {
+                    row[j - m1] += p;
+                }
+            }
+        }
+        for (dst, &r) in self.gp.chunks_exact_mut(nv.max(1)).zip(&self.gactive) {
+            dst.copy_from_slice(&self.gd[r * wd..r * wd + nv]);
+        }
+        self.gmat.as_mut_slice().fill(0.0);
+        self.gvec.as_mut_slice().fill(0.0);
+        let nu = self.gmat.nrows();
+        let g = self.gmat.as_mut_slice();
+        for (j, &col) in self.indep.iter().enumerate() {
+            g[j * nu + col] = 1.0;
+        }
+        for (row, &d) in self.gd.chunks_exact(wd).zip(&self.gcols) {
+            for (j, &x) in row[..nv].iter().enumerate() {
+                g[j * nu + d] = x;
+            }
+            self.gvec[d] = row[nv];
+        }
+    }
+
+    /// $w$ from the current $\gamma$ ([`gamma`](Self::gamma)): $\dot u = G\dot v + w$, zero
+    /// on the independent velocities. `y` is scratch of length $\ge m_1$.
+    pub(crate) fn form_w(&mut self, y: &mut [f64]) {
+        let (m, m1) = (self.m, self.m1());
+        let a = self.a.as_slice();
+        Self::apply_e0(&self.e0, &self.r0, self.gamma.as_slice(), &mut self.w0);
+        let y = &mut y[..m1];
+        for (yk, &r) in y.iter_mut().zip(&self.r1) {
+            let mut s = self.gamma[r];
+            for (&c0, w0) in self.d0.iter().zip(&self.w0) {
+                s -= a[c0 * m + r] * w0;
+            }
+            *yk = s;
+        }
+        self.solve(y);
+        self.w.as_mut_slice().fill(0.0);
+        for (&x, &d) in y.iter().zip(&self.d1) {
+            self.w[d] = x;
+        }
+        for (i, &d) in self.d0.iter().enumerate() {
+            let mut s = self.w0[i];
+            for &(col, p) in &self.p_list[self.p_off[i]..self.p_off[i + 1]] {
+                let j = self.pos[col];
+                if j < m1 {
+                    s += p * y[j];
+                }
+            }
+            self.w[d] = s;
+        }
+    }
+}
