@@ -49,6 +49,8 @@ pub(crate) struct Reduced {
     pub pos: Vec<usize>,
     /// $E_0$, row-major $m_0 \times m_0$: $u_{D_0} = P u_R + E_0 b_0$ ($b_0$ in `r0` order).
     pub e0: Vec<f64>,
+    /// Scratch of [`invert_constant_block`](Self::invert_constant_block).
+    pub e0_work: Vec<f64>,
     /// The non-zeros $(c, P_{ic})$ of row $i$ of $P$ at `p_list[p_off[i]..p_off[i + 1]]`.
     pub p_off: Vec<usize>,
     pub p_list: Vec<(usize, f64)>,
@@ -124,6 +126,7 @@ impl Reduced {
             d1: vec![0; m1],
             pos: vec![IN_D0; nu],
             e0: vec![0.0; m0 * m0],
+            e0_work: vec![0.0; m0 * m0],
             p_off: vec![0; m0 + 1],
             p_list: Vec::with_capacity(m0 * nu),
             t0: vec![0.0; m0],
@@ -337,9 +340,10 @@ impl Reduced {
     /// partial pivoting (once per partition).
     fn invert_constant_block(&mut self) -> Result<(), DynamicsError> {
         let m0 = self.m0;
-        let mut blk: Vec<f64> = (0..m0 * m0)
-            .map(|x| self.a[(self.r0[x / m0], self.d0[x % m0])])
-            .collect();
+        let blk = &mut self.e0_work;
+        for (x, v) in blk.iter_mut().enumerate() {
+            *v = self.a[(self.r0[x / m0], self.d0[x % m0])];
+        }
         let inv = &mut self.e0;
         inv.fill(0.0);
         for i in 0..m0 {

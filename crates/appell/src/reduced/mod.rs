@@ -466,10 +466,10 @@ pub fn switch_partition(
     v: &mut [f64],
 ) -> Result<(), DynamicsError> {
     velocities_from_pseudo(model, ws, t, q, v)?;
-    let u = ws.red.u.clone();
+    // Choosing a partition leaves u (the joint velocities just formed) untouched.
     choose_partition(model, ws, t, q)?;
     for (j, &col) in ws.red.indep.iter().enumerate() {
-        v[j] = u[col];
+        v[j] = ws.red.u[col];
     }
     Ok(())
 }
