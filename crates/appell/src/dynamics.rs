@@ -14,7 +14,7 @@
 use nalgebra::{Const, DVector, Matrix6, SMatrix, Vector6};
 
 use crate::error::{DynamicsError, check_input};
-use crate::kinematics::{update_kinematics, update_positions};
+use crate::kinematics::{column, update_kinematics, update_positions};
 use crate::model::Model;
 use crate::spatial::{Force, Motion, SpatialInertia, Vec3};
 use crate::workspace::Workspace;
@@ -55,8 +55,7 @@ fn motion_of(v: &Vector6<f64>) -> Motion {
 
 #[inline]
 fn jac_col(ws: &Workspace, k: usize) -> Motion {
-    let c = ws.jac.column(k);
-    Motion::new(Vec3::new(c[0], c[1], c[2]), Vec3::new(c[3], c[4], c[5]))
+    column(ws.jac.as_slice(), k)
 }
 
 /// Joint-space mass matrix by the composite-rigid-body algorithm on the current positions:
@@ -74,56 +73,53 @@ pub fn crba<'w>(model: &Model, ws: &'w mut Workspace) -> &'w nalgebra::DMatrix<f
             ws.composite[p.0] += ci;
         }
     }
-    // On the chain prefix the ancestor columns are one contiguous range: no walk up the tree.
-    let chain_len = crate::structural::chain_prefix(model);
     let nu = ws.mass.nrows();
-    let jac = ws.jac.as_slice();
+    let jac = ws.jac.as_slice().as_chunks::<6>().0;
     let mass = ws.mass.as_mut_slice();
-    for (i, b) in model.bodies.iter().enumerate() {
-        let j = &b.joint;
-        let ic = &ws.composite[i];
-        for k in j.u_index..j.u_index + j.nu() {
-            let f = ic.mul_motion(&motion_at(jac, k));
-            let f = [
-                f.angular.x,
-                f.angular.y,
-                f.angular.z,
-                f.linear.x,
-                f.linear.y,
-                f.linear.z,
-            ];
-            // Own and ancestor columns: M[l, k] = J_l . (I^c_i J_k), both triangles.
-            let mut a = i;
-            loop {
-                let anc = &model.bodies[a];
-                let ja = &anc.joint;
-                let l0 = if a < chain_len { 0 } else { ja.u_index };
-                for l in l0..ja.u_index + ja.nu() {
-                    let c = &jac[6 * l..6 * l + 6];
-                    let mlk = c[0] * f[0]
-                        + c[1] * f[1]
-                        + c[2] * f[2]
-                        + c[3] * f[3]
-                        + c[4] * f[4]
-                        + c[5] * f[5];
-                    mass[k * nu + l] = mlk;
-                    mass[l * nu + k] = mlk;
-                }
-                match anc.parent {
-                    Some(p) if a >= chain_len => a = p.0,
-                    _ => break,
-                }
-            }
+    for (k, (s, b)) in jac.iter().zip(&model.u_body).enumerate() {
+        let f = arr6_force(&ws.composite[b.0].mul_motion(&motion6(s)));
+        // M[l, k] = M[k, l] = J_l . (I^c_i J_k) for the columns l < k that move body i,
+        // down column k and along row k; the other entries stay zero.
+        let (left, right) = mass.split_at_mut(k * nu);
+        let mcol = &mut right[..nu];
+        // Half-zero columns take half a dot product (the same value: the skipped terms
+        // are zero).
+        let [lin, ang, full] = ws.plan.ancestors_of(k);
+        let mut put = |l: usize, x: f64| {
+            mcol[l] = x;
+            left[l * nu + k] = x;
+        };
+        for &l in lin {
+            let c = &jac[l];
+            put(l, c[3] * f[3] + c[4] * f[4] + c[5] * f[5]);
         }
+        for &l in ang {
+            let c = &jac[l];
+            put(l, c[0] * f[0] + c[1] * f[1] + c[2] * f[2]);
+        }
+        for &l in full {
+            put(l, dot6(&jac[l], &f));
+        }
+        mcol[k] = dot6(s, &f);
     }
     &ws.mass
 }
 
-/// Column `k` of a column-major 6 × nu Jacobian slice.
 #[inline]
-fn motion_at(jac: &[f64], k: usize) -> Motion {
-    let c = &jac[6 * k..6 * k + 6];
+fn motion6(c: &[f64; 6]) -> Motion {
     Motion::new(Vec3::new(c[0], c[1], c[2]), Vec3::new(c[3], c[4], c[5]))
+}
+
+#[inline]
+fn arr6_force(f: &Force) -> [f64; 6] {
+    [
+        f.angular.x,
+        f.angular.y,
+        f.angular.z,
+        f.linear.x,
+        f.linear.y,
+        f.linear.z,
+    ]
 }
 
 /// Recursive Newton–Euler pass on the current kinematics: joint forces for accelerations
@@ -143,8 +139,9 @@ fn rnea_into(
     } else {
         Motion::zero()
     };
-    for i in 0..nb {
-        let b = &model.bodies[i];
+    let jac = ws.jac.as_slice();
+    for (i, b) in model.bodies.iter().enumerate() {
+        let j = &b.joint;
         let mut a = match b.parent {
             Some(p) => ws.acc[p.0],
             None => a_world,
@@ -153,33 +150,43 @@ fn rnea_into(
             a += ws.bias_acc[i];
         }
         if let Some(ud) = udot {
-            let j = &b.joint;
             for k in j.u_index..j.u_index + j.nu() {
-                a += jac_col(ws, k).scale(ud[k]);
+                a += column(jac, k).scale(ud[k]);
             }
         }
         ws.acc[i] = a;
-        let inertia = &ws.inertia_w[i];
-        let mut f = inertia.mul_motion(&a);
-        if velocity {
-            let v = ws.vel[i];
-            f += v.cross_force(&inertia.mul_motion(&v));
-        }
+        // A massless body has no inertial force.
+        let mut f = if ws.plan.bodies[i].massless {
+            Force::zero()
+        } else {
+            let inertia = &ws.inertia_w[i];
+            let mut f = inertia.mul_motion(&a);
+            if velocity {
+                let v = ws.vel[i];
+                f += v.cross_force(&inertia.mul_motion(&v));
+            }
+            f
+        };
         if velocity || udot.is_some() {
             f -= ws.ext_about_origin(i);
         }
         ws.force[i] = f;
     }
+    let dst = match out {
+        Out::Bias => ws.h.as_mut_slice(),
+        Out::Gravity => ws.gravity_tau.as_mut_slice(),
+        Out::Tau => ws.tau.as_mut_slice(),
+    };
     for i in (0..nb).rev() {
         let b = &model.bodies[i];
         let f = ws.force[i];
-        for k in b.joint.u_index..b.joint.u_index + b.joint.nu() {
-            let t = jac_col(ws, k).dot(&f);
-            match out {
-                Out::Bias => ws.h[k] = t,
-                Out::Gravity => ws.gravity_tau[k] = t,
-                Out::Tau => ws.tau[k] = t,
-            }
+        let (k0, k1) = (b.joint.u_index, b.joint.u_index + b.joint.nu());
+        for (t, c) in dst[k0..k1]
+            .iter_mut()
+            .zip(jac[6 * k0..6 * k1].chunks_exact(6))
+        {
+            *t = (c[0] * f.angular.x + c[1] * f.angular.y + c[2] * f.angular.z)
+                + (c[3] * f.linear.x + c[4] * f.linear.y + c[5] * f.linear.z);
         }
         if let Some(p) = b.parent {
             ws.force[p.0] += f;
@@ -483,12 +490,68 @@ pub fn forward_dynamics_crba<'w>(
     Ok(&ws.udot)
 }
 
+/// Evaluates `$body` with `$v` bound to a constant for the small sizes of reduced equations, so that the
+/// inlined body gets fixed loop bounds (unrolled, without bounds checks), and with the
+/// run-time `n` otherwise.
+macro_rules! small_sizes {
+    ($n:expr, |$v:ident| $body:expr) => {
+        match $n {
+            1 => {
+                let $v = 1;
+                $body
+            }
+            2 => {
+                let $v = 2;
+                $body
+            }
+            3 => {
+                let $v = 3;
+                $body
+            }
+            4 => {
+                let $v = 4;
+                $body
+            }
+            5 => {
+                let $v = 5;
+                $body
+            }
+            6 => {
+                let $v = 6;
+                $body
+            }
+            7 => {
+                let $v = 7;
+                $body
+            }
+            8 => {
+                let $v = 8;
+                $body
+            }
+            9 => {
+                let $v = 9;
+                $body
+            }
+            10 => {
+                let $v = 10;
+                $body
+            }
+            $v => $body,
+        }
+    };
+}
+
 /// In-place Cholesky factorization $A = L L^T$ of the column-major $n \times n$ matrix in
 /// `a[..n * n]` (lower triangle overwritten by $L$, the upper one left as it was); `None`
 /// when $A$ is not positive definite. The same operations, in the same order, as
 /// [`cholesky_in_place`], arranged left-looking so that every inner loop runs down a
 /// contiguous column. Allocation-free.
 pub fn cholesky_factor(a: &mut [f64], n: usize) -> Option<()> {
+    small_sizes!(n, |n| factor_n(a, n))
+}
+
+#[inline(always)]
+fn factor_n(a: &mut [f64], n: usize) -> Option<()> {
     let a = &mut a[..n * n];
     for j in 0..n {
         let (left, right) = a.split_at_mut(j * n);
@@ -516,6 +579,11 @@ pub fn cholesky_factor(a: &mut [f64], n: usize) -> Option<()> {
 /// Solves $L L^T x = b$ in place with the factor of [`cholesky_factor`] (column-major
 /// $n \times n$ in `l[..n * n]`); the same operations as [`cholesky_solve`].
 pub fn cholesky_solve_packed(l: &[f64], n: usize, b: &mut [f64]) {
+    small_sizes!(n, |n| solve_n(l, n, b))
+}
+
+#[inline(always)]
+fn solve_n(l: &[f64], n: usize, b: &mut [f64]) {
     let (l, b) = (&l[..n * n], &mut b[..n]);
     // Forward, column by column: b_i -= l_ik b_k for k = 0..i in turn, then b_i /= l_ii.
     for k in 0..n {

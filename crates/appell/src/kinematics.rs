@@ -13,16 +13,141 @@ use crate::error::{DynamicsError, check_input};
 use crate::joint::JointKind;
 use crate::model::Model;
 use crate::spatial::{
-    Mat3, Motion, SpatialInertia, Transform, Vec3, axis_angle_sc, rotate_symmetric,
+    Mat3, Motion, SpatialInertia, Transform, Vec3, axis_angle_sc, rot_zyx, rotate_symmetric,
 };
 use crate::workspace::Workspace;
+
+/// How the passes treat one body, decided once per model by [`Workspace::new`] from what
+/// does not change with the state (the model is immutable).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct BodyPlan {
+    /// The joint placement has no rotation: the joint frame's axes are the parent's, and
+    /// the parent-to-joint product is skipped.
+    pub plain_placement: bool,
+    /// A revolute joint about $\pm$ a coordinate axis of its joint frame: index of the axis
+    /// and whether it is the negative one. Its rotation mixes two columns of the
+    /// joint-frame rotation instead of a general axis-angle product.
+    pub coordinate_axis: Option<(usize, bool)>,
+    /// Zero mass (and so, by validation, zero rotational inertia): the body adds no world
+    /// inertia and no inertial force.
+    pub massless: bool,
+    /// The inertia tensor about the centre of mass is diagonal in body axes.
+    pub diagonal_inertia: bool,
+}
+
+impl BodyPlan {
+    fn of(b: &crate::model::Body) -> Self {
+        let coordinate_axis = match b.joint.kind {
+            JointKind::Revolute { axis } => (0..3).find_map(|a| {
+                let e = Vec3::ith(a, 1.0);
+                (axis == e)
+                    .then_some((a, false))
+                    .or((axis == -e).then_some((a, true)))
+            }),
+            _ => None,
+        };
+        let j = &b.inertia.inertia;
+        Self {
+            plain_placement: b.joint.placement.rotation == Mat3::identity(),
+            coordinate_axis,
+            massless: b.inertia.mass == 0.0 && j.iter().all(|&x| x == 0.0),
+            diagonal_inertia: j == &Mat3::from_diagonal(&j.diagonal()),
+        }
+    }
+}
+
+/// Which half of a Jacobian column is zero whatever the configuration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) enum Shape {
+    /// Zero angular part: prismatic columns and the free joint's translations.
+    Linear,
+    /// Zero linear part: rotations about the reference point, i.e. of the first body,
+    /// whose origin the reference point is.
+    Angular,
+    /// Both parts.
+    Full,
+}
+
+impl Shape {
+    fn of(model: &Model, k: usize) -> Self {
+        let i = model.u_body[k].0;
+        let j = &model.bodies[i].joint;
+        match j.kind {
+            JointKind::Prismatic { .. } => Self::Linear,
+            JointKind::Free if k < j.u_index + 3 => Self::Linear,
+            _ if i == 0 => Self::Angular,
+            _ => Self::Full,
+        }
+    }
+}
+
+/// Evaluation choices for a model, made once by [`Workspace::new`].
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Plan {
+    /// One per body, in body order.
+    pub bodies: Vec<BodyPlan>,
+    /// For velocity column $k$, the columns $l < k$ that move body $i(k)$ (its own joint's
+    /// earlier columns and those of its ancestors), i.e. the non-zero entries left of the
+    /// diagonal in row $k$ of $M$: `ancestors[starts[k][s]..starts[k][s + 1]]` for the
+    /// columns of [`Shape`] `s` (linear, angular, full), ascending within each.
+    pub ancestors: Vec<usize>,
+    /// Offsets into [`ancestors`](Self::ancestors), four per column.
+    pub starts: Vec<[usize; 4]>,
+}
+
+impl Plan {
+    pub(crate) fn new(model: &Model) -> Self {
+        let mut ancestors = Vec::new();
+        let mut starts = Vec::with_capacity(model.nu());
+        let mut cols = Vec::new();
+        for k in 0..model.nu() {
+            cols.clear();
+            let mut body = Some(model.u_body[k]);
+            while let Some(b) = body {
+                let j = &model.bodies[b.0].joint;
+                cols.extend((j.u_index..j.u_index + j.nu()).filter(|&l| l < k));
+                body = model.bodies[b.0].parent;
+            }
+            cols.sort_unstable_by_key(|&l| (Shape::of(model, l), l));
+            let mut st = [ancestors.len(); 4];
+            for (g, shape) in [Shape::Linear, Shape::Angular, Shape::Full]
+                .iter()
+                .enumerate()
+            {
+                let n = cols
+                    .iter()
+                    .filter(|&&l| Shape::of(model, l) == *shape)
+                    .count();
+                st[g + 1] = st[g] + n;
+            }
+            ancestors.extend_from_slice(&cols);
+            starts.push(st);
+        }
+        Self {
+            bodies: model.bodies.iter().map(BodyPlan::of).collect(),
+            ancestors,
+            starts,
+        }
+    }
+
+    /// The columns $l < k$ that move the body of column $k$, by [`Shape`]: linear,
+    /// angular, full.
+    #[inline]
+    pub(crate) fn ancestors_of(&self, k: usize) -> [&[usize]; 3] {
+        let s = self.starts[k];
+        let a = &self.ancestors[s[0]..s[3]];
+        let (lin, rest) = a.split_at(s[1] - s[0]);
+        let (ang, full) = rest.split_at(s[2] - s[1]);
+        [lin, ang, full]
+    }
+}
 
 /// Poses, Jacobian columns, world inertias and centres of mass at `q` (no velocities).
 ///
 /// Preconditions: `q.len() == model.nq()`, finite. Allocation-free.
 pub fn update_positions(model: &Model, ws: &mut Workspace, q: &[f64]) -> Result<(), DynamicsError> {
     check_input("q", q, model.nq())?;
-    positions_pass(model, ws, q, None);
+    positions_pass(model, ws, q);
     Ok(())
 }
 
@@ -39,118 +164,198 @@ pub fn update_kinematics(
 ) -> Result<(), DynamicsError> {
     check_input("q", q, model.nq())?;
     check_input("u", u, model.nu())?;
-    positions_pass(model, ws, q, Some(u));
+    positions_pass(model, ws, q);
+    velocities_pass(model, ws, u);
     Ok(())
 }
 
-fn positions_pass(model: &Model, ws: &mut Workspace, q: &[f64], u: Option<&[f64]>) {
-    let mut s = [Motion::zero(); 6];
+/// `r` times the rotation by the angle with sine `s`, cosine `c` about coordinate axis `a`
+/// (0, 1, 2: x, y, z): column `a` stays, the two others (in cyclic order after `a`) turn.
+#[inline]
+fn turn_columns(r: &Mat3, a: usize, s: f64, c: f64) -> Mat3 {
+    // For axis a with cyclic successors (b, d): col_b' = c col_b + s col_d,
+    // col_d' = c col_d - s col_b.
+    let (b, d) = match a {
+        0 => (1, 2),
+        1 => (2, 0),
+        _ => (0, 1),
+    };
+    let (cb, cd) = (r.column(b), r.column(d));
+    let mut out = *r;
+    out.set_column(b, &(cb * c + cd * s));
+    out.set_column(d, &(cd * c - cb * s));
+    out
+}
+
+/// Stores `c` as Jacobian column `k` (angular rows first).
+#[inline]
+fn set_column(jac: &mut [f64], k: usize, c: &Motion) {
+    let dst = &mut jac[6 * k..6 * k + 6];
+    dst[..3].copy_from_slice(c.angular.as_slice());
+    dst[3..].copy_from_slice(c.linear.as_slice());
+}
+
+/// Jacobian column `k` as a motion.
+#[inline]
+pub(crate) fn column(jac: &[f64], k: usize) -> Motion {
+    let c = &jac[6 * k..6 * k + 6];
+    Motion::new(Vec3::new(c[0], c[1], c[2]), Vec3::new(c[3], c[4], c[5]))
+}
+
+fn positions_pass(model: &Model, ws: &mut Workspace, q: &[f64]) {
+    let jac = ws.jac.as_mut_slice();
     for (i, b) in model.bodies.iter().enumerate() {
+        let plan = ws.plan.bodies[i];
         let j = &b.joint;
-        let parent = b.parent.map(|p| p.0);
-        // Joint rotation, pose and world-axes Jacobian columns. One-dof joints are
-        // specialised: no 3x3 product for the joint motion, one column.
-        let (pose, vj, rj) = match j.kind {
+        // Joint frame in world axes: parent pose ∘ placement.
+        let (rp, tp) = match b.parent {
+            Some(p) => {
+                let pp = &ws.pose[p.0];
+                let r = if plan.plain_placement {
+                    pp.rotation
+                } else {
+                    pp.rotation * j.placement.rotation
+                };
+                (r, pp.rotation * j.placement.translation + pp.translation)
+            }
+            None => (j.placement.rotation, j.placement.translation),
+        };
+        let qj = &q[j.q_index..j.q_index + j.nq()];
+        let k = j.u_index;
+        // Child pose, and the Jacobian columns: a rotation axis w through the child origin
+        // gives (w, (t - origin) × w).
+        let pose = match j.kind {
             JointKind::Revolute { axis } => {
-                let (sn, cs) = q[j.q_index].sin_cos();
-                let rj = axis_angle_sc(&axis, sn, cs);
-                let pose = compose_rotation(parent.map(|p| &ws.pose[p]), &j.placement, &rj);
+                let (sn, cs) = qj[0].sin_cos();
+                let (r, w) = match plan.coordinate_axis {
+                    Some((a, neg)) => {
+                        let (s, w) = if neg {
+                            (-sn, -rp.column(a))
+                        } else {
+                            (sn, rp.column(a).into_owned())
+                        };
+                        (turn_columns(&rp, a, s, cs), w)
+                    }
+                    None => (rp * axis_angle_sc(&axis, sn, cs), rp * axis),
+                };
                 if i == 0 {
-                    ws.origin = pose.translation;
+                    ws.origin = tp;
                 }
-                let w = pose.rotation * axis;
-                let c = Motion::new(w, (pose.translation - ws.origin).cross(&w));
-                let vj = write_column(ws, j.u_index, &c, u);
-                (pose, vj, rj)
+                set_column(jac, k, &Motion::new(w, (tp - ws.origin).cross(&w)));
+                Transform::new(r, tp)
             }
             JointKind::Prismatic { axis } => {
-                let pose_joint = match parent {
-                    Some(p) => ws.pose[p].compose(&j.placement),
-                    None => j.placement,
-                };
-                let d = pose_joint.rotation * axis;
-                let pose = Transform::new(
-                    pose_joint.rotation,
-                    pose_joint.translation + d * q[j.q_index],
-                );
+                let d = rp * axis;
+                let t = tp + d * qj[0];
                 if i == 0 {
-                    ws.origin = pose.translation;
+                    ws.origin = t;
                 }
-                let c = Motion::new(Vec3::zeros(), d);
-                let vj = write_column(ws, j.u_index, &c, u);
-                (pose, vj, Mat3::identity())
+                set_column(jac, k, &Motion::new(Vec3::zeros(), d));
+                Transform::new(rp, t)
             }
-            _ => {
-                let xj = j.kind.transform(&q[j.q_index..j.q_index + j.nq()]);
-                let local = j.placement.compose(&xj);
-                let pose = match parent {
-                    Some(p) => ws.pose[p].compose(&local),
-                    None => local,
-                };
+            JointKind::Spherical => {
+                let r = rp * rot_zyx(qj[0], qj[1], qj[2]);
                 if i == 0 {
-                    ws.origin = pose.translation;
+                    ws.origin = tp;
                 }
-                let xw = Transform::new(pose.rotation, pose.translation - ws.origin);
-                j.kind.motion_subspace(&xj.rotation, &mut s);
-                let mut vj = Motion::zero();
-                for (k, col) in s.iter().take(j.nu()).enumerate() {
-                    vj += write_column(ws, j.u_index + k, &xw.act_motion(col), u);
+                let t = tp - ws.origin;
+                for a in 0..3 {
+                    let w = r.column(a).into_owned();
+                    set_column(jac, k + a, &Motion::new(w, t.cross(&w)));
                 }
-                (pose, vj, xj.rotation)
+                Transform::new(r, tp)
+            }
+            JointKind::Free => {
+                let r = rp * rot_zyx(qj[3], qj[4], qj[5]);
+                let t = rp * Vec3::new(qj[0], qj[1], qj[2]) + tp;
+                if i == 0 {
+                    ws.origin = t;
+                }
+                let tw = t - ws.origin;
+                // Linear speeds in joint-frame axes (the parent's, rotated by the
+                // placement): columns (0, rp e_a); angular speeds in child axes.
+                for a in 0..3 {
+                    set_column(jac, k + a, &Motion::new(Vec3::zeros(), rp.column(a).into()));
+                    let w = r.column(a).into_owned();
+                    set_column(jac, k + 3 + a, &Motion::new(w, tw.cross(&w)));
+                }
+                Transform::new(r, t)
+            }
+            JointKind::Fixed => {
+                if i == 0 {
+                    ws.origin = tp;
+                }
+                Transform::new(rp, tp)
             }
         };
         ws.pose[i] = pose;
         let inertia = &b.inertia;
-        let r = pose.rotation;
         let com = pose.act_point(&inertia.com);
         ws.com_w[i] = com;
-        ws.inertia_w[i] = SpatialInertia::from_com(
-            inertia.mass,
-            &(com - ws.origin),
-            &rotate_symmetric(&r, &inertia.inertia),
-        );
-        if let Some(u) = u {
-            let (v_parent, a_parent) = match parent {
-                Some(p) => (ws.vel[p], ws.acc0[p]),
-                None => (Motion::zero(), Motion::zero()),
+        ws.inertia_w[i] = if plan.massless {
+            SpatialInertia::default()
+        } else {
+            let jw = if plan.diagonal_inertia {
+                rotate_diagonal(&pose.rotation, &inertia.inertia.diagonal())
+            } else {
+                rotate_symmetric(&pose.rotation, &inertia.inertia)
             };
-            let v = v_parent + vj;
-            ws.vel[i] = v;
-            let mut c = v.cross_motion(&vj);
-            if let JointKind::Free = j.kind {
-                let cj = j.kind.bias(&rj, &u[j.u_index..j.u_index + j.nu()]);
-                let xw = Transform::new(pose.rotation, pose.translation - ws.origin);
-                c += xw.act_motion(&cj);
+            SpatialInertia::from_com(inertia.mass, &(com - ws.origin), &jw)
+        };
+    }
+}
+
+/// $R\\,\mathrm{diag}(d)\\,R^T$ (only the upper triangle is computed; exactly symmetric).
+#[inline]
+fn rotate_diagonal(r: &Mat3, d: &Vec3) -> Mat3 {
+    let rd = Mat3::from_columns(&[r.column(0) * d.x, r.column(1) * d.y, r.column(2) * d.z]);
+    let e = |i: usize, j: usize| {
+        rd[(i, 0)] * r[(j, 0)] + rd[(i, 1)] * r[(j, 1)] + rd[(i, 2)] * r[(j, 2)]
+    };
+    let (xx, xy, xz, yy, yz, zz) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
+    Mat3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+}
+
+/// Velocities and velocity-product accelerations on the stored Jacobian.
+fn velocities_pass(model: &Model, ws: &mut Workspace, u: &[f64]) {
+    let jac = ws.jac.as_slice();
+    for (i, b) in model.bodies.iter().enumerate() {
+        let j = &b.joint;
+        let k0 = j.u_index;
+        let cols = &jac[6 * k0..6 * (k0 + j.nu())];
+        let uj = &u[k0..k0 + j.nu()];
+        let joint_velocity = |cols: &[f64], uj: &[f64]| {
+            let mut vj = Motion::zero();
+            for (c, &x) in cols.chunks_exact(6).zip(uj) {
+                vj +=
+                    Motion::new(Vec3::new(c[0], c[1], c[2]), Vec3::new(c[3], c[4], c[5])).scale(x);
             }
-            ws.bias_acc[i] = c;
-            ws.acc0[i] = a_parent + c;
+            vj
+        };
+        let (vj, extra) = match j.kind {
+            // The free joint's linear speeds are in the joint frame, fixed in the parent:
+            // their column (0, R_P ṗ) turns with the child's angular velocity ω relative
+            // to the parent, the term (0, -ω × R_P ṗ) of c.
+            JointKind::Free => {
+                let lin = joint_velocity(&cols[..18], &uj[..3]);
+                let ang = joint_velocity(&cols[18..], &uj[3..]);
+                let extra = Motion::new(Vec3::zeros(), -ang.angular.cross(&lin.linear));
+                (lin + ang, Some(extra))
+            }
+            _ => (joint_velocity(cols, uj), None),
+        };
+        let (v_parent, a_parent) = match b.parent {
+            Some(p) => (ws.vel[p.0], ws.acc0[p.0]),
+            None => (Motion::zero(), Motion::zero()),
+        };
+        let v = v_parent + vj;
+        ws.vel[i] = v;
+        let mut c = v.cross_motion(&vj);
+        if let Some(e) = extra {
+            c += e;
         }
-    }
-}
-
-/// Pose of a joint's child frame, `parent ∘ placement ∘ (rj, 0)`, for a joint with a pure
-/// rotation `rj`.
-#[inline]
-fn compose_rotation(parent: Option<&Transform>, placement: &Transform, rj: &Mat3) -> Transform {
-    let r_local = placement.rotation * rj;
-    match parent {
-        Some(p) => Transform::new(
-            p.rotation * r_local,
-            p.rotation * placement.translation + p.translation,
-        ),
-        None => Transform::new(r_local, placement.translation),
-    }
-}
-
-/// Stores Jacobian column `idx`; returns its contribution `c u_idx` to the joint velocity.
-#[inline]
-fn write_column(ws: &mut Workspace, idx: usize, c: &Motion, u: Option<&[f64]>) -> Motion {
-    let mut dst = ws.jac.column_mut(idx);
-    dst.fixed_rows_mut::<3>(0).copy_from(&c.angular);
-    dst.fixed_rows_mut::<3>(3).copy_from(&c.linear);
-    match u {
-        Some(u) => c.scale(u[idx]),
-        None => Motion::zero(),
+        ws.bias_acc[i] = c;
+        ws.acc0[i] = a_parent + c;
     }
 }
 
@@ -173,35 +378,6 @@ pub fn update_velocities(
     u: &[f64],
 ) -> Result<(), DynamicsError> {
     check_input("u", u, model.nu())?;
-    for (i, b) in model.bodies.iter().enumerate() {
-        let j = &b.joint;
-        let mut vj = Motion::zero();
-        for k in j.u_index..j.u_index + j.nu() {
-            let c = ws.jac.column(k);
-            vj += Motion::new(
-                crate::spatial::Vec3::new(c[0], c[1], c[2]),
-                crate::spatial::Vec3::new(c[3], c[4], c[5]),
-            )
-            .scale(u[k]);
-        }
-        let (v_parent, a_parent, parent_pose) = match b.parent {
-            Some(p) => (ws.vel[p.0], ws.acc0[p.0], ws.pose[p.0]),
-            None => (Motion::zero(), Motion::zero(), Transform::identity()),
-        };
-        let v = v_parent + vj;
-        ws.vel[i] = v;
-        let mut c = v.cross_motion(&vj);
-        if let crate::JointKind::Free = j.kind {
-            let pose = ws.pose[i];
-            let r_joint = parent_pose
-                .compose(&j.placement)
-                .rotation
-                .tr_mul(&pose.rotation);
-            let cj = j.kind.bias(&r_joint, &u[j.u_index..j.u_index + j.nu()]);
-            c += Transform::new(pose.rotation, pose.translation - ws.origin).act_motion(&cj);
-        }
-        ws.bias_acc[i] = c;
-        ws.acc0[i] = a_parent + c;
-    }
+    velocities_pass(model, ws, u);
     Ok(())
 }
