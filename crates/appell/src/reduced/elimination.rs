@@ -57,8 +57,9 @@ pub(crate) struct Reduced {
     /// $E_0 b_0$ and $E_0 \gamma_0$ of the current evaluation.
     pub t0: Vec<f64>,
     pub w0: Vec<f64>,
-    /// Smallest pivot of the constant block (absolute).
+    /// Smallest pivot of the constant block (absolute) and its largest entry.
     pub pivot0: f64,
+    pub amax0: f64,
     /// Row-major $m_1 \times (m_1 + n_v + 1)$: $[A_{1,D_1}'\\;\\; -A_{1,I}'\\;\\; b_1']$ (row $k$
     /// from row `r1[k]` of $A$) eliminated in place by [`factor`](Self::factor): the LU
     /// factors (multipliers below the diagonal), then, after [`form_g`](Self::form_g), the
@@ -132,6 +133,7 @@ impl Reduced {
             t0: vec![0.0; m0],
             w0: vec![0.0; m0],
             pivot0: f64::INFINITY,
+            amax0: 0.0,
             aug: vec![0.0; m1 * (m1 + nv + 1)],
             piv: vec![0; m1],
             gd: vec![0.0; m * (nv + 1)],
@@ -310,6 +312,10 @@ impl Reduced {
         self.gcols[..m1].copy_from_slice(&self.d1);
         self.gcols[m1..].copy_from_slice(&self.d0);
         self.invert_constant_block()?;
+        let a = self.a.as_slice();
+        self.amax0 = (0..nu)
+            .flat_map(|c| self.r0.iter().map(move |&r| a[c * m + r].abs()))
+            .fold(0.0, f64::max);
         // P = -E0 A0_R, kept sparse.
         self.p_list.clear();
         self.gactive.clear();
@@ -395,21 +401,28 @@ impl Reduced {
         let (m1, st) = (self.m1(), self.stride());
         let a = self.a.as_slice();
         Self::apply_e0(&self.e0, &self.r0, self.b.as_slice(), &mut self.t0);
-        let scale = max_abs(a).max(f64::MIN_POSITIVE);
+        // max |A|, from the constant rows' (fixed) and the entries gathered below.
+        let mut amax = self.amax0;
         if m1 == 0 {
+            let scale = amax.max(f64::MIN_POSITIVE);
             return Some(if m0 == 0 { 1.0 } else { self.pivot0 / scale });
         }
         for (row, &r) in self.aug.chunks_exact_mut(st).zip(&self.r1) {
             let (ad, rest) = row.split_at_mut(m1);
             for (x, &col) in ad.iter_mut().zip(&self.d1) {
-                *x = a[col * m + r];
+                let v = a[col * m + r];
+                amax = amax.max(v.abs());
+                *x = v;
             }
             for (x, &col) in rest.iter_mut().zip(&self.indep) {
-                *x = -a[col * m + r];
+                let v = a[col * m + r];
+                amax = amax.max(v.abs());
+                *x = -v;
             }
             let mut br = self.b[r];
             for (i, &c0) in self.d0.iter().enumerate() {
                 let c = a[c0 * m + r];
+                amax = amax.max(c.abs());
                 if c != 0.0 {
                     br -= c * self.t0[i];
                     for &(col, p) in &self.p_list[self.p_off[i]..self.p_off[i + 1]] {
@@ -420,6 +433,7 @@ impl Reduced {
             }
             row[st - 1] = br;
         }
+        let scale = amax.max(f64::MIN_POSITIVE);
         let aug = &mut self.aug;
         let mut min_pivot = self.pivot0;
         for k in 0..m1 {
