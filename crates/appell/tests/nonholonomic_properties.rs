@@ -808,6 +808,25 @@ fn rolling_contact_gamma_matches_finite_differences() {
     }
 }
 
+/// A builder holding the bodies and joints of `model` (no constraints), to extend.
+fn rebuild(model: &Model) -> ModelBuilder {
+    let mut b = ModelBuilder::new();
+    for body in model.bodies() {
+        b.body(&body.name, body.inertia);
+        let parent = body
+            .parent
+            .map_or(WORLD.to_string(), |p| model.body(p).name.clone());
+        b.joint(
+            &body.joint.name,
+            body.joint.kind,
+            parent,
+            &body.name,
+            body.joint.placement,
+        );
+    }
+    b
+}
+
 /// The driven joint's γ and the reduced equations with it, against the multiplier form.
 #[test]
 fn driven_joint_in_random_trees_matches_multiplier_form() {
@@ -816,20 +835,7 @@ fn driven_joint_in_random_trees_matches_multiplier_form() {
         let base = tree_from_seed(2 + (seed as usize % 4), 1000 + seed);
         // Rebuild with a driven revolute/prismatic joint added as a new leaf.
         let mut rng = Rng(seed);
-        let mut b = ModelBuilder::new();
-        for body in base.model.bodies() {
-            b.body(&body.name, body.inertia);
-            let parent = body
-                .parent
-                .map_or(WORLD.to_string(), |p| base.model.body(p).name.clone());
-            b.joint(
-                &body.joint.name,
-                body.joint.kind,
-                parent,
-                &body.name,
-                body.joint.placement,
-            );
-        }
+        let mut b = rebuild(&base.model);
         b.body("leaf", Inertia::diagonal(1.0, rng.vec3(0.3), 0.1, 0.1, 0.1));
         let parent = base.model.bodies()[rng.index(base.model.n_bodies())]
             .name
@@ -881,20 +887,7 @@ fn joint_coupling_in_random_trees_matches_multiplier_form() {
     for seed in 0..60u64 {
         let base = tree_from_seed(2 + (seed as usize % 4), 2000 + seed);
         let mut rng = Rng(seed ^ 0x5eed);
-        let mut b = ModelBuilder::new();
-        for body in base.model.bodies() {
-            b.body(&body.name, body.inertia);
-            let parent = body
-                .parent
-                .map_or(WORLD.to_string(), |p| base.model.body(p).name.clone());
-            b.joint(
-                &body.joint.name,
-                body.joint.kind,
-                parent,
-                &body.name,
-                body.joint.placement,
-            );
-        }
+        let mut b = rebuild(&base.model);
         for leaf in ["la", "lb", "lc"] {
             b.body(leaf, Inertia::diagonal(1.0, rng.vec3(0.3), 0.1, 0.2, 0.15));
             let parent = base.model.bodies()[rng.index(base.model.n_bodies())]
