@@ -14,7 +14,7 @@
 use nalgebra::{Const, DVector, Matrix6, SMatrix, Vector6};
 
 use crate::error::{DynamicsError, check_input};
-use crate::kinematics::{column, update_kinematics, update_positions};
+use crate::kinematics::{Shape, column, update_kinematics, update_positions};
 use crate::model::Model;
 use crate::spatial::{Force, Motion, SpatialInertia, Vec3};
 use crate::workspace::Workspace;
@@ -82,23 +82,17 @@ pub fn crba<'w>(model: &Model, ws: &'w mut Workspace) -> &'w nalgebra::DMatrix<f
         // down column k and along row k; the other entries stay zero.
         let (left, right) = mass.split_at_mut(k * nu);
         let mcol = &mut right[..nu];
-        // Half-zero columns take half a dot product (the same value: the skipped terms
-        // are zero).
-        let [lin, ang, full] = ws.plan.ancestors_of(k);
-        let mut put = |l: usize, x: f64| {
-            mcol[l] = x;
-            left[l * nu + k] = x;
-        };
-        for &l in lin {
-            let c = &jac[l];
-            put(l, c[3] * f[3] + c[4] * f[4] + c[5] * f[5]);
-        }
-        for &l in ang {
-            let c = &jac[l];
-            put(l, c[0] * f[0] + c[1] * f[1] + c[2] * f[2]);
-        }
-        for &l in full {
-            put(l, dot6(&jac[l], &f));
+        // Grouped by shape, so that each loop takes the dot product its columns need.
+        let groups = ws.plan.ancestors_of(k);
+        for (shape, cols) in [Shape::Linear, Shape::Angular, Shape::Full]
+            .into_iter()
+            .zip(groups)
+        {
+            for &l in cols {
+                let x = shape.dot(&jac[l], &f);
+                mcol[l] = x;
+                left[l * nu + k] = x;
+            }
         }
         mcol[k] = dot6(s, &f);
     }
@@ -172,6 +166,7 @@ fn rnea_into(
         }
         ws.force[i] = f;
     }
+    let jac6 = jac.as_chunks::<6>().0;
     let dst = match out {
         Out::Bias => ws.h.as_mut_slice(),
         Out::Gravity => ws.gravity_tau.as_mut_slice(),
@@ -181,10 +176,7 @@ fn rnea_into(
         let b = &model.bodies[i];
         let f = ws.force[i];
         let (k0, k1) = (b.joint.u_index, b.joint.u_index + b.joint.nu());
-        for (t, c) in dst[k0..k1]
-            .iter_mut()
-            .zip(jac[6 * k0..6 * k1].chunks_exact(6))
-        {
+        for (t, c) in dst[k0..k1].iter_mut().zip(&jac6[k0..k1]) {
             *t = (c[0] * f.angular.x + c[1] * f.angular.y + c[2] * f.angular.z)
                 + (c[3] * f.linear.x + c[4] * f.linear.y + c[5] * f.linear.z);
         }

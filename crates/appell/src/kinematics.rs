@@ -33,6 +33,8 @@ pub(crate) struct BodyPlan {
     pub massless: bool,
     /// The inertia tensor about the centre of mass is diagonal in body axes.
     pub diagonal_inertia: bool,
+    /// The centre of mass is the body-frame origin (a wheel's).
+    pub com_at_origin: bool,
 }
 
 impl BodyPlan {
@@ -52,6 +54,7 @@ impl BodyPlan {
             coordinate_axis,
             massless: b.inertia.mass == 0.0 && j.iter().all(|&x| x == 0.0),
             diagonal_inertia: j == &Mat3::from_diagonal(&j.diagonal()),
+            com_at_origin: b.inertia.com == Vec3::zeros(),
         }
     }
 }
@@ -69,6 +72,19 @@ pub(crate) enum Shape {
 }
 
 impl Shape {
+    /// $J_l \cdot f$ for a column $J_l$ of this shape: the same value as the full dot
+    /// product, whose skipped terms are zero.
+    #[inline]
+    pub(crate) fn dot(self, c: &[f64; 6], f: &[f64; 6]) -> f64 {
+        match self {
+            Self::Linear => c[3] * f[3] + c[4] * f[4] + c[5] * f[5],
+            Self::Angular => c[0] * f[0] + c[1] * f[1] + c[2] * f[2],
+            Self::Full => {
+                c[0] * f[0] + c[1] * f[1] + c[2] * f[2] + c[3] * f[3] + c[4] * f[4] + c[5] * f[5]
+            }
+        }
+    }
+
     fn of(model: &Model, k: usize) -> Self {
         let i = model.u_body[k].0;
         let j = &model.bodies[i].joint;
@@ -93,6 +109,8 @@ pub(crate) struct Plan {
     pub ancestors: Vec<usize>,
     /// Offsets into [`ancestors`](Self::ancestors), four per column.
     pub starts: Vec<[usize; 4]>,
+    /// The [`Shape`] of every column.
+    pub shapes: Vec<Shape>,
 }
 
 impl Plan {
@@ -127,6 +145,7 @@ impl Plan {
             bodies: model.bodies.iter().map(BodyPlan::of).collect(),
             ancestors,
             starts,
+            shapes: (0..model.nu()).map(|k| Shape::of(model, k)).collect(),
         }
     }
 
@@ -290,7 +309,11 @@ fn positions_pass(model: &Model, ws: &mut Workspace, q: &[f64]) {
         };
         ws.pose[i] = pose;
         let inertia = &b.inertia;
-        let com = pose.act_point(&inertia.com);
+        let com = if plan.com_at_origin {
+            pose.translation
+        } else {
+            pose.act_point(&inertia.com)
+        };
         ws.com_w[i] = com;
         ws.inertia_w[i] = if plan.massless {
             SpatialInertia::default()
