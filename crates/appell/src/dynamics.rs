@@ -166,7 +166,6 @@ fn rnea_into(
         }
         ws.force[i] = f;
     }
-    let jac6 = jac.as_chunks::<6>().0;
     let dst = match out {
         Out::Bias => ws.h.as_mut_slice(),
         Out::Gravity => ws.gravity_tau.as_mut_slice(),
@@ -176,7 +175,10 @@ fn rnea_into(
         let b = &model.bodies[i];
         let f = ws.force[i];
         let (k0, k1) = (b.joint.u_index, b.joint.u_index + b.joint.nu());
-        for (t, c) in dst[k0..k1].iter_mut().zip(&jac6[k0..k1]) {
+        for (t, c) in dst[k0..k1]
+            .iter_mut()
+            .zip(jac[6 * k0..6 * k1].chunks_exact(6))
+        {
             *t = (c[0] * f.angular.x + c[1] * f.angular.y + c[2] * f.angular.z)
                 + (c[3] * f.linear.x + c[4] * f.linear.y + c[5] * f.linear.z);
         }
