@@ -30,7 +30,7 @@ pub fn axis_angle(axis: &Vec3, angle: f64) -> Mat3 {
 }
 
 /// [`axis_angle`] from the sine and cosine of the angle:
-/// $I + s\\,[k]\_\times + (1 - c)\\,[k]\_\times^2$ with $[k]_\times^2 = k k^T - |k|^2 I$, written out.
+/// $I + s\\,\[k\]\_\times + (1 - c)\\,\[k\]\_\times^2$ with $\[k\]\_\times^2 = k k^T - |k|^2 I$, written out.
 #[inline]
 pub(crate) fn axis_angle_sc(k: &Vec3, s: f64, c: f64) -> Mat3 {
     let t = 1.0 - c;
