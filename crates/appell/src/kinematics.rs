@@ -222,6 +222,17 @@ pub(crate) fn column(jac: &[f64], k: usize) -> Motion {
 }
 
 fn positions_pass(model: &Model, ws: &mut Workspace, q: &[f64]) {
+    // The workspace's plan was made for this model (no allocation: the check runs in the
+    // allocation-counting tests too).
+    debug_assert!(
+        model.bodies.len() == ws.plan.bodies.len()
+            && model
+                .bodies
+                .iter()
+                .zip(&ws.plan.bodies)
+                .all(|(b, p)| BodyPlan::of(b) == *p),
+        "workspace made for another model"
+    );
     let jac = ws.jac.as_mut_slice();
     for (i, b) in model.bodies.iter().enumerate() {
         let plan = ws.plan.bodies[i];
@@ -403,4 +414,123 @@ pub fn update_velocities(
     check_input("u", u, model.nu())?;
     velocities_pass(model, ws, u);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Inertia, ModelBuilder, WORLD};
+    use approx::assert_relative_eq;
+
+    /// The specialised joint paths (coordinate-axis revolutes, rotated placements, free and
+    /// spherical joints below other bodies, a massless body) give the poses and Jacobian
+    /// columns of the definition: pose = parent ∘ placement ∘ X_J(q), column = world
+    /// motion of the child for unit joint velocity, by finite differences of the poses.
+    #[test]
+    fn specialised_paths_match_the_definition() {
+        let mut b = ModelBuilder::new();
+        let place = |x: f64, roll: f64| {
+            Transform::from_xyz_rpy(Vec3::new(x, 0.2, -0.1), Vec3::new(roll, -0.3, 0.4))
+        };
+        let body = |m: f64| Inertia::diagonal(m, Vec3::new(0.1, 0.0, 0.05), 0.3, 0.4, 0.5);
+        b.body("base", body(5.0));
+        b.joint("base", JointKind::Free, WORLD, "base", place(0.5, 0.2));
+        let joints = [
+            ("rx", JointKind::Revolute { axis: Vec3::x() }, "base"),
+            ("rny", JointKind::Revolute { axis: -Vec3::y() }, "rx"),
+            ("rz", JointKind::Revolute { axis: Vec3::z() }, "rny"),
+            (
+                "rg",
+                JointKind::Revolute {
+                    axis: Vec3::new(0.6, 0.0, 0.8),
+                },
+                "rz",
+            ),
+            ("sph", JointKind::Spherical, "rg"),
+            (
+                "pr",
+                JointKind::Prismatic {
+                    axis: Vec3::new(0.0, 0.6, 0.8),
+                },
+                "sph",
+            ),
+            ("fr", JointKind::Free, "pr"),
+        ];
+        for (n, (name, kind, parent)) in joints.iter().enumerate() {
+            let m = if *name == "rz" { 0.0 } else { 1.0 + n as f64 };
+            b.body(*name, if m == 0.0 { Inertia::zero() } else { body(m) });
+            let p = if n % 2 == 0 {
+                place(0.3, 0.1 * n as f64)
+            } else {
+                Transform::from_translation(Vec3::new(0.2, -0.1, 0.3))
+            };
+            b.joint(*name, *kind, *parent, *name, p);
+        }
+        let model = b.build().expect("model");
+        let mut ws = Workspace::new(&model);
+        assert!(ws.plan.bodies[3].massless && ws.plan.bodies[2].coordinate_axis == Some((1, true)));
+        let q: Vec<f64> = (0..model.nq())
+            .map(|i| 0.3 * (i as f64 + 1.0).sin())
+            .collect();
+        update_positions(&model, &mut ws, &q).unwrap();
+        let poses = |q: &[f64]| {
+            let mut out: Vec<Transform> = Vec::new();
+            for bd in &model.bodies {
+                let j = &bd.joint;
+                let local = j
+                    .placement
+                    .compose(&j.kind.transform(&q[j.q_index..j.q_index + j.nq()]));
+                out.push(match bd.parent {
+                    Some(p) => out[p.0].compose(&local),
+                    None => local,
+                });
+            }
+            out
+        };
+        let reference = poses(&q);
+        for (i, x) in reference.iter().enumerate() {
+            assert_relative_eq!(ws.pose[i].rotation, x.rotation, epsilon = 1e-14);
+            assert_relative_eq!(ws.pose[i].translation, x.translation, epsilon = 1e-14);
+        }
+        // Column k: world angular velocity and the velocity of the body point at the
+        // reference origin, for u = e_k (q_dot = H(q) e_k; H = I here but for the angle
+        // rates, which `q_dot` supplies).
+        let h = 1e-6;
+        for k in 0..model.nu() {
+            let i = model.u_body[k].0;
+            let mut u = vec![0.0; model.nu()];
+            u[k] = 1.0;
+            let mut qd = vec![0.0; model.nq()];
+            for bd in &model.bodies {
+                let j = &bd.joint;
+                let (a, b) = (j.q_index, j.q_index + j.nq());
+                let (c, d) = (j.u_index, j.u_index + j.nu());
+                j.kind.q_dot(&q[a..b], &u[c..d], &mut qd[a..b]).unwrap();
+            }
+            let step = |s: f64| -> Vec<f64> { q.iter().zip(&qd).map(|(x, v)| x + s * v).collect() };
+            let (xp, xm) = (poses(&step(h))[i], poses(&step(-h))[i]);
+            let rdot = (xp.rotation - xm.rotation) / (2.0 * h);
+            let tdot = (xp.translation - xm.translation) / (2.0 * h);
+            let wx = rdot * reference[i].rotation.transpose();
+            let w = Vec3::new(wx[(2, 1)], wx[(0, 2)], wx[(1, 0)]);
+            let v_origin = tdot + w.cross(&(ws.origin - reference[i].translation));
+            let col = column(ws.jac.as_slice(), k);
+            assert_relative_eq!(col.angular, w, epsilon = 1e-8);
+            assert_relative_eq!(col.linear, v_origin, epsilon = 1e-8);
+        }
+    }
+
+    #[test]
+    fn turned_columns_are_coordinate_rotations() {
+        let r = crate::spatial::rot_zyx(0.3, -0.5, 1.1);
+        let (s, c) = 0.7f64.sin_cos();
+        for a in 0..3 {
+            let e = Vec3::ith(a, 1.0);
+            assert_relative_eq!(
+                turn_columns(&r, a, s, c),
+                r * crate::spatial::axis_angle(&e, 0.7),
+                epsilon = 1e-15
+            );
+        }
+    }
 }
