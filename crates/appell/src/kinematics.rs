@@ -296,8 +296,13 @@ fn positions_pass(model: &Model, ws: &mut Workspace, q: &[f64]) {
                 Transform::new(r, tp)
             }
             JointKind::Free => {
-                let r = rp * rot_zyx(qj[3], qj[4], qj[5]);
-                let t = rp * Vec3::new(qj[0], qj[1], qj[2]) + tp;
+                let (rj, p) = (rot_zyx(qj[3], qj[4], qj[5]), Vec3::new(qj[0], qj[1], qj[2]));
+                // A floating base placed without rotation: the joint frame is the world's.
+                let (r, t) = if b.parent.is_none() && plan.plain_placement {
+                    (rj, p + tp)
+                } else {
+                    (rp * rj, rp * p + tp)
+                };
                 if i == 0 {
                     ws.origin = t;
                 }
