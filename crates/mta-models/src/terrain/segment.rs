@@ -119,27 +119,72 @@ pub(crate) fn hermite_mean(
     mean: f64,
     cell: impl Fn(usize) -> HermiteCell,
 ) -> (f64, f64, f64) {
-    let (ha, fa) = hermite_antiderivative(ua, cum, mean, &cell);
-    let (hb, fb) = hermite_antiderivative(ua + du, cum, mean, &cell);
-    ((fb - fa) / du + mean, ha, hb)
+    let a = hermite_antiderivative(ua, cum, mean, &cell);
+    let b = hermite_antiderivative(ua + du, cum, mean, &cell);
+    mean_between(a, b, du, mean)
 }
 
-/// Value and detrended antiderivative $F(u) = \int_0^u p - u\\,\bar c$ of the piecewise
-/// Hermite function with detrended cumulative integrals `cum` ($n$ = `cum.len() - 1` cells of unit width) at $u \ge 0$;
-/// beyond $n$ the cells repeat (a periodic table; the caller keeps $u \le n$ otherwise).
+/// Value and detrended antiderivative $F(u) = \int_0^u p - u\,\bar c$ of the piecewise
+/// Hermite function with detrended cumulative integrals `cum` ($n$ = `cum.len() - 1` cells
+/// of unit width) at $u \ge 0$ (see [`CellPosition`]).
 #[inline(always)]
-pub(crate) fn hermite_antiderivative(
+fn hermite_antiderivative(
     u: f64,
     cum: &[f64],
     mean: f64,
     cell: &impl Fn(usize) -> HermiteCell,
 ) -> (f64, f64) {
     let n = cum.len() - 1;
-    let nf = n as f64;
-    let periods = (u / nf).floor();
-    let r = u - periods * nf;
-    let i = (r as usize).min(n - 1);
-    let t = r - i as f64;
-    let (p, big_p) = cell(i).value_and_antiderivative(t);
-    (p, periods * cum[n] + cum[i] + (big_p - t * mean))
+    let at = CellPosition::of(u, n);
+    at.antiderivative(cell(at.i), cum[at.i], cum[n], mean)
+}
+
+/// The mean over $\Delta u$ cells from the values and detrended antiderivatives `a`, `b` at
+/// its ends (mean cell integral `mean`), with those values.
+#[inline(always)]
+pub(crate) fn mean_between(a: (f64, f64), b: (f64, f64), du: f64, mean: f64) -> (f64, f64, f64) {
+    ((b.1 - a.1) / du + mean, a.0, b.0)
+}
+
+/// Where $u \ge 0$ falls on $n$ cells of unit width repeating beyond $n$ (a periodic table;
+/// the caller keeps $u \le n$ otherwise): whole periods, cell index $i < n$ and local
+/// coordinate $t$.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CellPosition {
+    pub periods: f64,
+    pub i: usize,
+    pub t: f64,
+}
+
+impl CellPosition {
+    /// The position of `u` on `n` cells.
+    #[inline(always)]
+    pub fn of(u: f64, n: usize) -> Self {
+        let nf = n as f64;
+        // Inside the first period (always so for a stretch table) `floor(u / n)` is 0:
+        // skipped, the division and the floor (a libm call without SSE4.1) with it.
+        let periods = if u < nf { 0.0 } else { (u / nf).floor() };
+        let r = u - periods * nf;
+        let i = (r as usize).min(n - 1);
+        Self {
+            periods,
+            i,
+            t: r - i as f64,
+        }
+    }
+
+    /// Value and detrended antiderivative $F(u) = \int_0^u p - u\,\bar c$ of the piecewise
+    /// Hermite function here, from the cell `cell` under it and the detrended cumulative
+    /// integrals `cum_i` at its start and `cum_n` over one period.
+    #[inline(always)]
+    pub fn antiderivative(
+        self,
+        cell: HermiteCell,
+        cum_i: f64,
+        cum_n: f64,
+        mean: f64,
+    ) -> (f64, f64) {
+        let (p, big_p) = cell.value_and_antiderivative(self.t);
+        (p, self.periods * cum_n + cum_i + (big_p - self.t * mean))
+    }
 }

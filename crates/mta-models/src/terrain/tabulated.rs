@@ -1,7 +1,9 @@
 //! An expensive profile sampled once on a fine grid and interpolated.
 
 use super::error::{finite, positive};
-use super::segment::{HermiteCell, POINT_INTERVAL, cumulative, hermite_mean};
+use super::segment::{
+    CellPosition, HermiteCell, POINT_INTERVAL, cumulative, hermite_mean, mean_between,
+};
 use super::{LongitudinalProfile, TerrainError};
 
 /// Largest number of grid nodes of one table (16 bytes each: 64 MiB).
@@ -36,11 +38,7 @@ pub const MAX_TABLE_NODES: usize = 1 << 22;
 #[derive(Debug, Clone, PartialEq)]
 pub struct TabulatedProfile<P> {
     exact: P,
-    start: f64,
-    spacing: f64,
-    inv_spacing: f64,
-    /// Number of intervals; `nodes` has one more entry.
-    segments: usize,
+    grid: Grid,
     /// $(h_j, h^\prime_j \Delta s)$: the slope pre-scaled to the interval's parameter.
     nodes: Vec<[f64; 2]>,
     /// Integrals of the interpolant from the first node to each node, in node spacings
@@ -48,7 +46,52 @@ pub struct TabulatedProfile<P> {
     cumulative: Vec<f64>,
     /// Mean cell integral (the trend taken off `cumulative`).
     cell_mean: f64,
+}
+
+/// The uniform grid of a table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Grid {
+    start: f64,
+    spacing: f64,
+    inv_spacing: f64,
+    /// Number of intervals (one node more).
+    segments: usize,
     periodic: bool,
+}
+
+impl Grid {
+    /// Interval index and local coordinate $t \in [0, 1)$, `None` outside the table (and for
+    /// NaN).
+    #[inline(always)]
+    fn locate(&self, s: f64) -> Option<(usize, f64)> {
+        let n = self.segments as f64;
+        let mut u = (s - self.start) * self.inv_spacing;
+        if self.periodic {
+            u = u.rem_euclid(n);
+        }
+        // `u < n` also rejects the rounding case `rem_euclid` = n (exact fallback then).
+        if u >= 0.0 && u < n {
+            let i = u as usize;
+            Some((i, u - i as f64))
+        } else {
+            None
+        }
+    }
+
+    /// $[a, b]$ in cells from the first node, $(u_a, \Delta u)$ with $u_a$ reduced to the
+    /// period; `None` when it reaches outside a non-periodic table.
+    #[inline(always)]
+    fn cells(&self, a: f64, b: f64) -> Option<(f64, f64)> {
+        let n = self.segments as f64;
+        let mut ua = (a - self.start) * self.inv_spacing;
+        let du = (b - a) * self.inv_spacing;
+        if self.periodic {
+            ua = ua.rem_euclid(n);
+        } else if !(ua >= 0.0 && ua + du <= n) {
+            return None;
+        }
+        Some((ua, du))
+    }
 }
 
 impl<P: LongitudinalProfile> TabulatedProfile<P> {
@@ -105,14 +148,16 @@ impl<P: LongitudinalProfile> TabulatedProfile<P> {
         let (cumulative, cell_mean) = cumulative(segments, |i| cell(&nodes, i));
         Self {
             exact,
-            start,
-            spacing,
-            inv_spacing: 1.0 / spacing,
-            segments,
+            grid: Grid {
+                start,
+                spacing,
+                inv_spacing: 1.0 / spacing,
+                segments,
+                periodic,
+            },
             nodes,
             cumulative,
             cell_mean,
-            periodic,
         }
     }
 
@@ -133,52 +178,35 @@ impl<P: LongitudinalProfile> TabulatedProfile<P> {
 
     /// Node spacing $\Delta s$, metres.
     pub fn spacing(&self) -> f64 {
-        self.spacing
+        self.grid.spacing
     }
 
     /// The tabulated range $[s_0, s_0 + N\Delta s]$, metres (for a periodic table: one
     /// period starting at 0).
     pub fn range(&self) -> (f64, f64) {
-        (self.start, self.start + self.segments as f64 * self.spacing)
+        let g = &self.grid;
+        (g.start, g.start + g.segments as f64 * g.spacing)
     }
 
     /// Whether distances are reduced to the period (see [`periodic`](Self::periodic)).
     pub fn is_periodic(&self) -> bool {
-        self.periodic
+        self.grid.periodic
     }
 
     /// The bound $\Delta s^4 M_4/384$ on the height error, metres.
     pub fn height_error_bound(&self, m4: f64) -> f64 {
-        self.spacing.powi(4) / 384.0 * m4.abs()
+        self.grid.spacing.powi(4) / 384.0 * m4.abs()
     }
 
     /// The bound $\sqrt3\\,\Delta s^3 M_4/216$ on the slope error.
     pub fn slope_error_bound(&self, m4: f64) -> f64 {
-        3f64.sqrt() / 216.0 * self.spacing.powi(3) * m4.abs()
+        3f64.sqrt() / 216.0 * self.grid.spacing.powi(3) * m4.abs()
     }
 
     #[cold]
     #[inline(never)]
     fn exact_h_and_slope(&self, s: f64) -> (f64, f64) {
         self.exact.h_and_slope(s)
-    }
-
-    /// Interval index and local coordinate $t \in [0, 1)$, `None` outside the table (and for
-    /// NaN).
-    #[inline(always)]
-    fn locate(&self, s: f64) -> Option<(usize, f64)> {
-        let n = self.segments as f64;
-        let mut u = (s - self.start) * self.inv_spacing;
-        if self.periodic {
-            u = u.rem_euclid(n);
-        }
-        // `u < n` also rejects the rounding case `rem_euclid` = n (exact fallback then).
-        if u >= 0.0 && u < n {
-            let i = u as usize;
-            Some((i, u - i as f64))
-        } else {
-            None
-        }
     }
 
     /// The Hermite cubic on interval `i` at `t`: height and slope.
@@ -190,7 +218,7 @@ impl<P: LongitudinalProfile> TabulatedProfile<P> {
         let c2 = 3.0 * d - 2.0 * m0 - m1;
         let c3 = m0 + m1 - 2.0 * d;
         let h = h0 + t * (m0 + t * (c2 + t * c3));
-        let g = (m0 + t * (2.0 * c2 + t * 3.0 * c3)) * self.inv_spacing;
+        let g = (m0 + t * (2.0 * c2 + t * 3.0 * c3)) * self.grid.inv_spacing;
         (h, g)
     }
 }
@@ -230,7 +258,7 @@ impl<P: LongitudinalProfile> LongitudinalProfile for TabulatedProfile<P> {
     /// profile outside the table stays out of line.
     #[inline(always)]
     fn h_and_slope(&self, s: f64) -> (f64, f64) {
-        match self.locate(s) {
+        match self.grid.locate(s) {
             Some((i, t)) => self.interpolate(i, t),
             None => self.exact_h_and_slope(s),
         }
@@ -245,17 +273,144 @@ impl<P: LongitudinalProfile> LongitudinalProfile for TabulatedProfile<P> {
         if (b - a).is_nan() || b - a < POINT_INTERVAL {
             return self.h_and_slope(0.5 * (a + b));
         }
-        let n = self.segments as f64;
-        let mut ua = (a - self.start) * self.inv_spacing;
-        let du = (b - a) * self.inv_spacing;
-        if self.periodic {
-            ua = ua.rem_euclid(n);
-        } else if !(ua >= 0.0 && ua + du <= n) {
+        let Some((ua, du)) = self.grid.cells(a, b) else {
             return self.exact.interval_mean(a, b);
-        }
+        };
         let (h, ha, hb) = hermite_mean(ua, du, &self.cumulative, self.cell_mean, |i| {
             cell(&self.nodes, i)
         });
         (h, (hb - ha) / (b - a))
+    }
+}
+
+/// Two tables on the same grid stored together, per node the heights, scaled slopes and
+/// detrended cumulative integrals of both, `[[h_l, h_r], [m_l, m_r], [C_l, C_r]]`: the interval
+/// means of both tracks of a [`TwoTrack`](super::TwoTrack) from one location of the interval's
+/// ends and one pass over the memory, the two tracks' arithmetic side by side.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct TablePair {
+    grid: Grid,
+    nodes: Vec<[[f64; 2]; 3]>,
+    /// The cumulative integrals over the whole table.
+    total: [f64; 2],
+    cell_mean: [f64; 2],
+}
+
+impl TablePair {
+    /// The pair, `None` unless both tables share their grid.
+    pub(crate) fn new<L, R>(
+        left: &TabulatedProfile<L>,
+        right: &TabulatedProfile<R>,
+    ) -> Option<Self> {
+        (left.grid == right.grid).then(|| {
+            let n = left.grid.segments;
+            Self {
+                grid: left.grid,
+                nodes: (0..=n)
+                    .map(|j| {
+                        let (l, r) = (left.nodes[j], right.nodes[j]);
+                        [
+                            [l[0], r[0]],
+                            [l[1], r[1]],
+                            [left.cumulative[j], right.cumulative[j]],
+                        ]
+                    })
+                    .collect(),
+                total: [left.cumulative[n], right.cumulative[n]],
+                cell_mean: [left.cell_mean, right.cell_mean],
+            }
+        })
+    }
+
+    /// Both tables' [`interval_mean`](LongitudinalProfile::interval_mean)s over $[a, b]$
+    /// (left, right), equal to theirs; `None` where those take the midpoint or the exact
+    /// profile.
+    #[inline(always)]
+    pub(crate) fn interval_means(&self, a: f64, b: f64) -> Option<[(f64, f64); 2]> {
+        if (b - a).is_nan() || b - a < POINT_INTERVAL {
+            return None;
+        }
+        let (ua, du) = self.grid.cells(a, b)?;
+        let (fa, fb) = (self.antiderivatives(ua), self.antiderivatives(ua + du));
+        let [(hl, hal, hbl), (hr, har, hbr)] =
+            [0, 1].map(|k| mean_between(fa[k], fb[k], du, self.cell_mean[k]));
+        let len = b - a;
+        Some([(hl, (hbl - hal) / len), (hr, (hbr - har) / len)])
+    }
+
+    /// Both tables' values and detrended antiderivatives at $u$ cells.
+    #[inline(always)]
+    fn antiderivatives(&self, u: f64) -> [(f64, f64); 2] {
+        let at = CellPosition::of(u, self.grid.segments);
+        let (n0, n1) = (self.nodes[at.i], self.nodes[at.i + 1]);
+        [
+            self.antiderivative(at, n0, n1, 0),
+            self.antiderivative(at, n0, n1, 1),
+        ]
+    }
+
+    /// Track `k`'s value and detrended antiderivative at `at`, between nodes `n0` and `n1`
+    /// (a function, not a closure: inlined for sure).
+    #[inline(always)]
+    fn antiderivative(
+        &self,
+        at: CellPosition,
+        n0: [[f64; 2]; 3],
+        n1: [[f64; 2]; 3],
+        k: usize,
+    ) -> (f64, f64) {
+        let cell = HermiteCell {
+            h0: n0[0][k],
+            m0: n0[1][k],
+            h1: n1[0][k],
+            m1: n1[1][k],
+        };
+        at.antiderivative(cell, n0[2][k], self.total[k], self.cell_mean[k])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::PaperField;
+    use super::super::paper_fields::PERIOD;
+    use super::*;
+
+    /// The pair gives both tables' means bit for bit, inside a stretch, across a period's
+    /// wrap, over more than a period, and declines where a table takes its fallbacks.
+    #[test]
+    fn pair_means_equal_the_tables_means() {
+        let check = |l: &TabulatedProfile<_>, r: &TabulatedProfile<_>, a: f64, b: f64| {
+            let pair = TablePair::new(l, r).expect("one grid");
+            match pair.interval_means(a, b) {
+                Some(m) => assert_eq!(m, [l.interval_mean(a, b), r.interval_mean(a, b)]),
+                None => {
+                    let (s0, s1) = l.range();
+                    assert!(b - a < POINT_INTERVAL || (!l.is_periodic() && (a < s0 || b > s1)));
+                }
+            }
+        };
+        let stretch = PaperField::Seedbed.two_track(1.86).unwrap();
+        let table = stretch.tabulated(-5.0..60.0, 0.004).unwrap();
+        let periodic = stretch.tabulated_periodic(PERIOD, 0.004).unwrap();
+        let mut fallbacks = 0;
+        for j in 0..5000 {
+            let a = -10.0 + 80.0 * (j as f64 * 0.618_033_988_75).fract();
+            let len = [0.0, 1e-7, 0.15, 0.2, 1.0, 1.3 * PERIOD][j % 6];
+            for t in [&table, &periodic] {
+                check(t.left(), t.right(), a, a + len);
+            }
+            if table.left().grid.cells(a, a + len).is_none() {
+                fallbacks += 1;
+            }
+        }
+        assert!(fallbacks > 0);
+        // The wrap of the periodic table.
+        for j in 0..100 {
+            let a = PERIOD - 0.3 + 0.005 * j as f64;
+            check(periodic.left(), periodic.right(), a, a + 0.2);
+        }
+        // Different grids: no pair.
+        let other = stretch.tabulated(-5.0..60.0, 0.005).unwrap();
+        assert!(TablePair::new(table.left(), other.right()).is_none());
     }
 }

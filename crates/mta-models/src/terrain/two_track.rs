@@ -1,6 +1,7 @@
 //! Two-track ground built from a left and a right longitudinal profile.
 
 use super::error::{finite, positive};
+use super::tabulated::TablePair;
 use super::{HeightField, LongitudinalProfile, TabulatedProfile, TerrainError};
 use std::ops::Range;
 
@@ -39,6 +40,9 @@ pub struct TwoTrack<L, R = L> {
     inv_track: f64,
     centre_y: f64,
     origin_x: f64,
+    /// Both profiles' tables together when they are tables on one grid
+    /// ([`tabulated`](Self::tabulated), [`tabulated_periodic`](Self::tabulated_periodic)).
+    pair: Option<TablePair>,
 }
 
 impl<L: LongitudinalProfile, R: LongitudinalProfile> TwoTrack<L, R> {
@@ -57,6 +61,7 @@ impl<L: LongitudinalProfile, R: LongitudinalProfile> TwoTrack<L, R> {
             inv_track: 1.0 / track,
             centre_y: 0.0,
             origin_x: 0.0,
+            pair: None,
         })
     }
 
@@ -119,7 +124,7 @@ impl<L: LongitudinalProfile, R: LongitudinalProfile> TwoTrack<L, R> {
         R: Clone,
     {
         let (s0, s1) = (x.start - self.origin_x, x.end - self.origin_x);
-        self.with_profiles(
+        self.with_tables(
             TabulatedProfile::new(self.left.clone(), s0, s1, spacing)?,
             TabulatedProfile::new(self.right.clone(), s0, s1, spacing)?,
         )
@@ -139,10 +144,25 @@ impl<L: LongitudinalProfile, R: LongitudinalProfile> TwoTrack<L, R> {
         L: Clone,
         R: Clone,
     {
-        self.with_profiles(
+        self.with_tables(
             TabulatedProfile::periodic(self.left.clone(), period, spacing)?,
             TabulatedProfile::periodic(self.right.clone(), period, spacing)?,
         )
+    }
+
+    /// This geometry with two tables, paired when they share their grid.
+    fn with_tables<L2, R2>(
+        &self,
+        left: TabulatedProfile<L2>,
+        right: TabulatedProfile<R2>,
+    ) -> Result<TwoTrack<TabulatedProfile<L2>, TabulatedProfile<R2>>, TerrainError>
+    where
+        L2: LongitudinalProfile,
+        R2: LongitudinalProfile,
+    {
+        let mut field = self.with_profiles(left, right)?;
+        field.pair = TablePair::new(&field.left, &field.right);
+        Ok(field)
     }
 
     /// This geometry (track, centre line, origin) with other profiles.
@@ -228,15 +248,29 @@ impl<L: LongitudinalProfile, R: LongitudinalProfile> HeightField for TwoTrack<L,
         let s = x - self.origin_x;
         let e = d.0.abs() * half_length;
         let (w, dw) = self.weight(y);
+        let (a, b) = (s - e, s + e);
+        let [left, right] = match self.pair.as_ref().and_then(|p| p.interval_means(a, b)) {
+            Some(both) => both,
+            // Only the profiles that the blend weighs.
+            None => [
+                if w > 0.0 {
+                    self.left.interval_mean(a, b)
+                } else {
+                    (0.0, 0.0)
+                },
+                if w < 1.0 {
+                    self.right.interval_mean(a, b)
+                } else {
+                    (0.0, 0.0)
+                },
+            ],
+        };
         if w == 0.0 {
-            let (h, g) = self.right.interval_mean(s - e, s + e);
-            (h, (g, 0.0))
+            (right.0, (right.1, 0.0))
         } else if w == 1.0 {
-            let (h, g) = self.left.interval_mean(s - e, s + e);
-            (h, (g, 0.0))
+            (left.0, (left.1, 0.0))
         } else {
-            let (hl, gl) = self.left.interval_mean(s - e, s + e);
-            let (hr, gr) = self.right.interval_mean(s - e, s + e);
+            let ((hl, gl), (hr, gr)) = (left, right);
             (
                 (1.0 - w) * hr + w * hl,
                 ((1.0 - w) * gr + w * gl, (hl - hr) * dw),
