@@ -80,39 +80,48 @@ impl OpenerSoil {
             terrain,
         }
     }
-    /// The state of opener `k` on the current kinematics, with its world position.
+    /// The state of opener `k` on the current kinematics, with its world position and the
+    /// horizontal forward unit vector of the body.
     pub fn opener(&self, ws: &Workspace, k: usize) -> (OpenerState, Vec3, Vec3) {
+        let fwd = self.heading(ws);
+        let (s, o) = self.opener_at(ws, &fwd, k);
+        (s, o, fwd)
+    }
+
+    /// The body's horizontal forward unit vector, shared by its openers.
+    fn heading(&self, ws: &Workspace) -> Vec3 {
+        let fwd = ws.pose(self.body_id.expect("bound")).rotation.column(0);
+        Vec3::new(fwd.x, fwd.y, 0.0) * (1.0 / (fwd.x * fwd.x + fwd.y * fwd.y).sqrt())
+    }
+
+    /// The state and world position of opener `k`, the body's heading `fwd_h`.
+    #[inline]
+    fn opener_at(&self, ws: &Workspace, fwd_h: &Vec3, k: usize) -> (OpenerState, Vec3) {
         let b = self.body_id.expect("bound");
-        let pose = ws.pose(b);
         let share = 1.0 / self.points.len() as f64;
-        let o = pose.act_point(&self.points[k]);
-        let fwd = pose.rotation.column(0).into_owned();
-        let fwd_h = Vec3::new(fwd.x, fwd.y, 0.0) * (1.0 / (fwd.x * fwd.x + fwd.y * fwd.y).sqrt());
+        let o = ws.pose(b).act_point(&self.points[k]);
         // Surface averaged continuously over the opener's footprint along its travel.
         let (h, _) =
             self.terrain
                 .segment_mean(o.x, o.y, (fwd_h.x, fwd_h.y), 0.5 * self.params.footprint);
-        let v = ws.point_velocity(b, &o);
         let depth = h - o.z;
         if depth <= 0.0 {
-            return (
-                OpenerState {
-                    depth,
-                    fz: 0.0,
-                    fx: 0.0,
-                },
-                o,
-                fwd_h,
-            );
+            let out = OpenerState {
+                depth,
+                fz: 0.0,
+                fx: 0.0,
+            };
+            return (out, o);
         }
+        let v = ws.point_velocity(b, &o);
         let p = &self.params;
         // The damper resists the opener's own motion through the soil, which is at rest: its
         // vertical velocity, not the depth rate (that would add c_s v_x dh/dx, the surface
         // passing under the opener, and push the ground's short waves into the frame).
         let fz = (share * (p.stiffness * depth - p.damping * v.z)).max(0.0);
-        let vx = v.dot(&fwd_h);
-        let fx = -share * p.draft * depth / p.depth * (vx / p.draft_speed).tanh();
-        (OpenerState { depth, fz, fx }, o, fwd_h)
+        let vx = v.dot(fwd_h);
+        let fx = -share * p.draft * depth / p.depth * tanh(vx / p.draft_speed);
+        (OpenerState { depth, fz, fx }, o)
     }
     /// Number of opener points.
     pub fn len(&self) -> usize {
@@ -142,8 +151,9 @@ impl ForceElement for OpenerSoil {
         _tau: &mut [f64],
     ) -> Result<(), ForceFault> {
         let b = self.body_id.expect("bound");
+        let fwd = self.heading(ws);
         for k in 0..self.points.len() {
-            let (s, o, fwd) = self.opener(ws, k);
+            let (s, o) = self.opener_at(ws, &fwd, k);
             if s.depth > 0.0 {
                 let f = Vec3::z() * s.fz + fwd * s.fx;
                 if !f.iter().all(|x| x.is_finite()) {
@@ -153,5 +163,42 @@ impl ForceElement for OpenerSoil {
             }
         }
         Ok(())
+    }
+}
+
+/// $\tanh x$ as [`f64::tanh`] to within an ulp or two, cheaper where the draft works: for
+/// $|x| \ge 1$ as $1 - 2/(e^{2|x|} + 1)$ (glibc's formula, with one `exp` instead of `expm1`),
+/// and exactly $\pm 1$ beyond 19.1, where $2/(e^{2|x|} + 1)$ is below half an ulp of 1 (at
+/// 2.8 m/s the argument is 14).
+fn tanh(x: f64) -> f64 {
+    let a = x.abs();
+    if a > 19.1 {
+        1f64.copysign(x)
+    } else if a >= 1.0 {
+        (1.0 - 2.0 / ((2.0 * a).exp() + 1.0)).copysign(x)
+    } else {
+        x.tanh()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tanh;
+
+    #[test]
+    fn tanh_matches_the_library_to_rounding() {
+        let mut worst = 0.0f64;
+        for j in -30_000..=30_000 {
+            let x = j as f64 * 1e-3 + 1.234e-5;
+            let (mine, std) = (tanh(x), x.tanh());
+            if x.abs() > 19.1 {
+                assert_eq!(mine, std, "{x}");
+            }
+            worst = worst.max(((mine - std) / std).abs());
+        }
+        assert!(worst <= 4.0 * f64::EPSILON, "{worst:e}");
+        assert!(tanh(f64::NAN).is_nan());
+        assert_eq!(tanh(f64::INFINITY), 1.0);
+        assert_eq!(tanh(f64::NEG_INFINITY), -1.0);
     }
 }

@@ -165,10 +165,12 @@ impl CellPosition {
         // skipped, the division and the floor (a libm call without SSE4.1) with it.
         let periods = if u < nf { 0.0 } else { (u / nf).floor() };
         let r = u - periods * nf;
-        let i = (r as usize).min(n - 1);
+        // Through i64, not usize: converting between f64 and u64 takes a dozen instructions
+        // without AVX-512, between f64 and i64 one (tables have at most 2^22 cells).
+        let i = (r as i64).min(n as i64 - 1);
         Self {
             periods,
-            i,
+            i: i as usize,
             t: r - i as f64,
         }
     }
