@@ -342,10 +342,13 @@ impl TablePair {
     #[inline(always)]
     fn antiderivatives(&self, u: f64) -> [(f64, f64); 2] {
         let at = CellPosition::of(u, self.grid.segments);
-        let (n0, n1) = (self.nodes[at.i], self.nodes[at.i + 1]);
+        // One bounds check for both nodes.
+        let [n0, n1] = self.nodes[at.i..at.i + 2] else {
+            unreachable!("i < segments")
+        };
         [
-            self.antiderivative(at, n0, n1, 0),
-            self.antiderivative(at, n0, n1, 1),
+            self.antiderivative(at, &n0, &n1, 0),
+            self.antiderivative(at, &n0, &n1, 1),
         ]
     }
 
@@ -355,8 +358,8 @@ impl TablePair {
     fn antiderivative(
         &self,
         at: CellPosition,
-        n0: [[f64; 2]; 3],
-        n1: [[f64; 2]; 3],
+        n0: &[[f64; 2]; 3],
+        n1: &[[f64; 2]; 3],
         k: usize,
     ) -> (f64, f64) {
         let cell = HermiteCell {

@@ -223,7 +223,6 @@ impl Tyre {
         let deflection = p.free_radius - d;
         let ddot = vc.z - gx * vc.x - gy * vc.y;
         let vx = vc.dot(&ex);
-        let vy = vc.dot(&ey);
         let rd = p.free_radius - deflection.max(0.0);
         let vr = w * rd;
         let slip = if self.rolling {
@@ -254,6 +253,7 @@ impl Tyre {
             (Traction::MagicFormula(m), _) => m.force(slip, fz),
         };
         let mut fy = if self.side_force {
+            let vy = vc.dot(&ey);
             -p.lateral.force(vy.atan2(vx.abs().max(p.slip_speed)), fz)
         } else {
             0.0
