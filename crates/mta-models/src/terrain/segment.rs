@@ -77,15 +77,45 @@ impl HermiteCell {
         0.5 * (self.h0 + self.h1) + (self.m0 - self.m1) / 12.0
     }
 
-    /// The value $p(t)$ and the antiderivative $P(t) = \int_0^t p$, $t \in [0, 1]$.
+    /// The cell's cubic in powers of $t$.
     #[inline(always)]
-    pub fn value_and_antiderivative(&self, t: f64) -> (f64, f64) {
+    pub fn polynomial(&self) -> CellPolynomial {
         let Self { h0, m0, h1, m1 } = *self;
         let d = h1 - h0;
         let c2 = 3.0 * d - 2.0 * m0 - m1;
         let c3 = m0 + m1 - 2.0 * d;
-        let p = h0 + t * (m0 + t * (c2 + t * c3));
-        let big_p = t * (h0 + t * (0.5 * m0 + t * (c2 / 3.0 + t * 0.25 * c3)));
+        CellPolynomial {
+            h0,
+            m0,
+            c2,
+            c3,
+            half_m0: 0.5 * m0,
+            c2_third: c2 / 3.0,
+            c3_quarter: 0.25 * c3,
+        }
+    }
+}
+
+/// A Hermite cell as $p(t) = h_0 + t\,(m_0 + t\,(c_2 + t\,c_3))$, with the coefficients of
+/// its antiderivative $P(t) = t\,(h_0 + t\,(m_0/2 + t\,(c_2/3 + t\,c_3/4)))$: formed once
+/// per cell where a table stores them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct CellPolynomial {
+    pub h0: f64,
+    pub m0: f64,
+    pub c2: f64,
+    pub c3: f64,
+    pub half_m0: f64,
+    pub c2_third: f64,
+    pub c3_quarter: f64,
+}
+
+impl CellPolynomial {
+    /// The value $p(t)$ and the antiderivative $P(t) = \int_0^t p$, $t \in [0, 1]$.
+    #[inline(always)]
+    pub fn value_and_antiderivative(&self, t: f64) -> (f64, f64) {
+        let p = self.h0 + t * (self.m0 + t * (self.c2 + t * self.c3));
+        let big_p = t * (self.h0 + t * (self.half_m0 + t * (self.c2_third + t * self.c3_quarter)));
         (p, big_p)
     }
 }
@@ -136,7 +166,7 @@ fn hermite_antiderivative(
 ) -> (f64, f64) {
     let n = cum.len() - 1;
     let at = CellPosition::of(u, n);
-    at.antiderivative(cell(at.i), cum[at.i], cum[n], mean)
+    at.antiderivative(&cell(at.i).polynomial(), cum[at.i], cum[n], mean)
 }
 
 /// The mean over $\Delta u$ cells from the values and detrended antiderivatives `a`, `b` at
@@ -181,7 +211,7 @@ impl CellPosition {
     #[inline(always)]
     pub fn antiderivative(
         self,
-        cell: HermiteCell,
+        cell: &CellPolynomial,
         cum_i: f64,
         cum_n: f64,
         mean: f64,

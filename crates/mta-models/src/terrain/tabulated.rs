@@ -2,7 +2,8 @@
 
 use super::error::{finite, positive};
 use super::segment::{
-    CellPosition, HermiteCell, POINT_INTERVAL, cumulative, hermite_mean, mean_between,
+    CellPolynomial, CellPosition, HermiteCell, POINT_INTERVAL, cumulative, hermite_mean,
+    mean_between,
 };
 use super::{LongitudinalProfile, TerrainError};
 
@@ -283,14 +284,16 @@ impl<P: LongitudinalProfile> LongitudinalProfile for TabulatedProfile<P> {
     }
 }
 
-/// Two tables on the same grid stored together, per node the heights, scaled slopes and
-/// detrended cumulative integrals of both, `[[h_l, h_r], [m_l, m_r], [C_l, C_r]]`: the interval
-/// means of both tracks of a [`TwoTrack`](super::TwoTrack) from one location of the interval's
-/// ends and one pass over the memory, the two tracks' arithmetic side by side.
+/// Two tables on the same grid stored together, per cell the coefficients of both tracks'
+/// cubics ([`CellPolynomial`], formed once here rather than on every evaluation) and
+/// their detrended cumulative integrals at the cell's start, as `[left, right]` pairs: the
+/// interval means of both tracks of a [`TwoTrack`](super::TwoTrack) from one location of the
+/// interval's ends and one memory access per end, the two tracks' arithmetic side by side.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct TablePair {
     grid: Grid,
-    nodes: Vec<[[f64; 2]; 3]>,
+    /// $h_0, m_0, c_2, c_3, m_0/2, c_2/3, c_3/4, C$ of each cell, `[left, right]`.
+    cells: Vec<[[f64; 2]; 8]>,
     /// The cumulative integrals over the whole table.
     total: [f64; 2],
     cell_mean: [f64; 2],
@@ -302,18 +305,27 @@ impl TablePair {
         left: &TabulatedProfile<L>,
         right: &TabulatedProfile<R>,
     ) -> Option<Self> {
+        let pack = |p: &CellPolynomial, c: f64| {
+            [
+                p.h0,
+                p.m0,
+                p.c2,
+                p.c3,
+                p.half_m0,
+                p.c2_third,
+                p.c3_quarter,
+                c,
+            ]
+        };
         (left.grid == right.grid).then(|| {
             let n = left.grid.segments;
             Self {
                 grid: left.grid,
-                nodes: (0..=n)
-                    .map(|j| {
-                        let (l, r) = (left.nodes[j], right.nodes[j]);
-                        [
-                            [l[0], r[0]],
-                            [l[1], r[1]],
-                            [left.cumulative[j], right.cumulative[j]],
-                        ]
+                cells: (0..n)
+                    .map(|i| {
+                        let l = pack(&cell(&left.nodes, i).polynomial(), left.cumulative[i]);
+                        let r = pack(&cell(&right.nodes, i).polynomial(), right.cumulative[i]);
+                        std::array::from_fn(|j| [l[j], r[j]])
                     })
                     .collect(),
                 total: [left.cumulative[n], right.cumulative[n]],
@@ -342,33 +354,24 @@ impl TablePair {
     #[inline(always)]
     fn antiderivatives(&self, u: f64) -> [(f64, f64); 2] {
         let at = CellPosition::of(u, self.grid.segments);
-        // One bounds check for both nodes.
-        let [n0, n1] = self.nodes[at.i..at.i + 2] else {
-            unreachable!("i < segments")
-        };
-        [
-            self.antiderivative(at, &n0, &n1, 0),
-            self.antiderivative(at, &n0, &n1, 1),
-        ]
+        let c = &self.cells[at.i];
+        [self.antiderivative(at, c, 0), self.antiderivative(at, c, 1)]
     }
 
-    /// Track `k`'s value and detrended antiderivative at `at`, between nodes `n0` and `n1`
-    /// (a function, not a closure: inlined for sure).
+    /// Track `k`'s value and detrended antiderivative at `at` in cell `c` (a function, not a
+    /// closure: inlined for sure).
     #[inline(always)]
-    fn antiderivative(
-        &self,
-        at: CellPosition,
-        n0: &[[f64; 2]; 3],
-        n1: &[[f64; 2]; 3],
-        k: usize,
-    ) -> (f64, f64) {
-        let cell = HermiteCell {
-            h0: n0[0][k],
-            m0: n0[1][k],
-            h1: n1[0][k],
-            m1: n1[1][k],
+    fn antiderivative(&self, at: CellPosition, c: &[[f64; 2]; 8], k: usize) -> (f64, f64) {
+        let p = CellPolynomial {
+            h0: c[0][k],
+            m0: c[1][k],
+            c2: c[2][k],
+            c3: c[3][k],
+            half_m0: c[4][k],
+            c2_third: c[5][k],
+            c3_quarter: c[6][k],
         };
-        at.antiderivative(cell, n0[2][k], self.total[k], self.cell_mean[k])
+        at.antiderivative(&p, c[7][k], self.total[k], self.cell_mean[k])
     }
 }
 
