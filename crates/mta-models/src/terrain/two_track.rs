@@ -112,6 +112,11 @@ impl<L: LongitudinalProfile, R: LongitudinalProfile> TwoTrack<L, R> {
     /// ([`TabulatedProfile::new`]) for $x$ in `x` (`spacing` metres between nodes; the exact
     /// profiles outside): for runs whose wheels stay in a known stretch.
     ///
+    /// The two tables share their grid, so the field also keeps them paired, each cell's two
+    /// cubics side by side (128 bytes per cell, on top of the tables' 24 bytes per node
+    /// each): a [`segment_mean`](HeightField::segment_mean) locates its ends once for both
+    /// tracks (the same values, bit for bit).
+    ///
     /// # Errors
     /// As [`TabulatedProfile::new`].
     pub fn tabulated(
@@ -131,7 +136,8 @@ impl<L: LongitudinalProfile, R: LongitudinalProfile> TwoTrack<L, R> {
     }
 
     /// The same ground with both profiles tabulated over one period
-    /// ([`TabulatedProfile::periodic`]); both must repeat with `period` metres.
+    /// ([`TabulatedProfile::periodic`]); both must repeat with `period` metres. Paired as in
+    /// [`tabulated`](Self::tabulated).
     ///
     /// # Errors
     /// As [`TabulatedProfile::periodic`].
@@ -275,6 +281,40 @@ impl<L: LongitudinalProfile, R: LongitudinalProfile> HeightField for TwoTrack<L,
                 (1.0 - w) * hr + w * hl,
                 ((1.0 - w) * gr + w * gl, (hl - hr) * dw),
             )
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::PaperField;
+    use super::super::paper_fields::PERIOD;
+    use super::*;
+
+    /// The paired tables change no segment mean: bit for bit those of the same profiles
+    /// without the pair, on and between the tracks and beyond them, inside and outside a
+    /// stretch table.
+    #[test]
+    fn paired_segment_means_equal_the_profiles() {
+        let exact = PaperField::Seedbed.two_track(1.86).unwrap();
+        for paired in [
+            exact.tabulated(-5.0..60.0, 0.004).unwrap(),
+            exact.tabulated_periodic(PERIOD, 0.004).unwrap(),
+        ] {
+            assert!(paired.pair.is_some());
+            let plain = TwoTrack::new(paired.left().clone(), paired.right().clone(), 1.86).unwrap();
+            for j in 0..4000 {
+                let x = -10.0 + 80.0 * (j as f64 * 0.618_033_988_75).fract();
+                let y = -2.0 + 4.0 * (j as f64 * 0.754_877_666_2).fract();
+                let d = (0.9994, 0.035);
+                for half in [0.0, 0.1, 0.5] {
+                    assert_eq!(
+                        paired.segment_mean(x, y, d, half),
+                        plain.segment_mean(x, y, d, half),
+                        "{x} {y} {half}"
+                    );
+                }
+            }
         }
     }
 }
