@@ -96,8 +96,8 @@ impl HermiteCell {
     }
 }
 
-/// A Hermite cell as $p(t) = h_0 + t\,(m_0 + t\,(c_2 + t\,c_3))$, with the coefficients of
-/// its antiderivative $P(t) = t\,(h_0 + t\,(m_0/2 + t\,(c_2/3 + t\,c_3/4)))$: formed once
+/// A Hermite cell as $p(t) = h_0 + t\\,(m_0 + t\\,(c_2 + t\\,c_3))$, with the coefficients of
+/// its antiderivative $P(t) = t\\,(h_0 + t\\,(m_0/2 + t\\,(c_2/3 + t\\,c_3/4)))$: formed once
 /// per cell where a table stores them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct CellPolynomial {
@@ -154,7 +154,7 @@ pub(crate) fn hermite_mean(
     mean_between(a, b, du, mean)
 }
 
-/// Value and detrended antiderivative $F(u) = \int_0^u p - u\,\bar c$ of the piecewise
+/// Value and detrended antiderivative $F(u) = \int_0^u p - u\\,\bar c$ of the piecewise
 /// Hermite function with detrended cumulative integrals `cum` ($n$ = `cum.len() - 1` cells
 /// of unit width) at $u \ge 0$ (see [`CellPosition`]).
 #[inline(always)]
@@ -205,7 +205,7 @@ impl CellPosition {
         }
     }
 
-    /// Value and detrended antiderivative $F(u) = \int_0^u p - u\,\bar c$ of the piecewise
+    /// Value and detrended antiderivative $F(u) = \int_0^u p - u\\,\bar c$ of the piecewise
     /// Hermite function here, from the cell `cell` under it and the detrended cumulative
     /// integrals `cum_i` at its start and `cum_n` over one period.
     #[inline(always)]
