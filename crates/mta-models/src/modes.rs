@@ -387,9 +387,10 @@ pub fn coordinate_label(name: &str) -> String {
     .to_string()
 }
 
-/// The smooth stand-in for a rolling resistance that has no derivative at rest: the
-/// constant form $-\mu F_z \operatorname{sign} v$ becomes $-\mu \tanh(v/v_\epsilon) F_z$ with
-/// $v_\epsilon$ the tyre's slip-regularisation speed; the other forms are kept.
+/// The constant rolling resistance as the smooth form it is evaluated in: eq. (2) with the
+/// direction $\tanh(v/v_\epsilon)$, $v_\epsilon$ the tyre's slip-regularisation speed
+/// ([`crate::tyre::RollingResistance::force`]), is eq. (3) with $\mu_0 = \mu$,
+/// $v_{max} = v_\epsilon$; the other forms are kept.
 pub fn smooth_rolling(r: RollingResistance, slip_speed: f64) -> RollingResistance {
     match r {
         RollingResistance::Constant { mu } => RollingResistance::Smooth {

@@ -836,3 +836,30 @@ fn initial_state_is_the_static_equilibrium_on_rough_ground() {
     let vx = ws.u_full()[a.model.u_index("front.vx").unwrap()];
     assert!((vx - SPEED).abs() < 1e-12, "{vx}");
 }
+
+/// Parked on flat ground (speed 0, governor target 0) after a small push: the tractor comes
+/// to rest and stays there, and the integrator does not crawl. Taken literally, the constant
+/// rolling resistance of eq. (2), $-\mu F_z \operatorname{sign} v$, flips by $2\mu F_z$
+/// (≈ 5 kN per wheel) at every sign change of the creeping contact speed.
+#[test]
+fn parked_tractor_comes_to_rest_without_chatter() {
+    let (a, mut s) = build(&config(false, 0.0), flat());
+    let m = &a.model;
+    let mut ws = Workspace::new(m);
+    appell::reduced::velocities_from_pseudo(m, &mut ws, s.t, &s.q, &s.v).unwrap();
+    // A 5 cm/s push forward.
+    let mut u = ws.u_full().as_slice().to_vec();
+    u[m.u_index("front.vx").expect("front.vx")] += 0.05;
+    appell::reduced::pseudo_from_velocities(&ws, &u, &mut s.v);
+    let front = m.body_id("front").expect("front");
+    let mut v_late = 0.0f64;
+    let summary = simulate_ws(&a, &s, 3.0, 100.0, 1e-6, |ws, t, _| {
+        if t > 2.5 {
+            v_late = v_late.max(ws.com_velocity(front).norm());
+        }
+    });
+    let st = summary.stats;
+    println!("{st:?}, speed after 2.5 s at most {v_late:e} m/s");
+    assert!(v_late < 1e-3, "still moving: {v_late} m/s");
+    assert!(st.rejected < 20 && st.accepted < 1000, "{st:?}");
+}

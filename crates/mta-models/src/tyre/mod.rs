@@ -268,7 +268,7 @@ impl Tyre {
             pk *= limit / total;
             fy *= limit / total;
         }
-        let pf = p.rolling.force(fz, vx);
+        let pf = p.rolling.force(fz, vx, p.slip_speed);
         state.fz = fz;
         state.fx = pk + pf;
         state.fy = fy;

@@ -1,13 +1,22 @@
 //! Rolling resistance, eqs. (2)-(4) of the paper.
 //!
-//! Every form returns the resistance force magnitude $P_f \ge 0$ for a normal load $F_z$;
-//! it is zero when $F_z \le 0$ (the wheel has lifted off, the paper's ref. \[17\]).
+//! Every form returns the resistance force for a normal load $F_z$, directed against the
+//! travel; it is zero when $F_z \le 0$ (the wheel has lifted off, the paper's ref. \[17\]).
+//!
+//! The direction of the constant (2) and pressure-dependent (4) forms is not taken as
+//! $\operatorname{sign} v$ but as $\tanh(v / v_\varepsilon)$, $v_\varepsilon$ the tyre's slip
+//! regularisation speed (0.1 m/s): the sign would flip the force by $2 P_f$ whenever a creeping
+//! contact speed changes sign, and a parked machine then never comes to rest for the
+//! integrator (a parked tractor took 2 million steps for 1.7 s). Simscape's rolling-resistance
+//! block makes the same choice, $\mu = \mu_0 \tanh(4 v / v_{th})$, and Modelica's
+//! `Translational.Components.RollingResistance` regularises below $v_0 = 0.1$ m/s. At working
+//! speed the two agree exactly: $\tanh(2.8 / 0.1) = 1$ in double precision.
 
 /// Rolling-resistance models.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum RollingResistance {
-    /// Eq. (2): $P_f = \mu F_z$, directed against the travel (sign of $v$).
+    /// Eq. (2): $P_f = \mu F_z$, directed against the travel ($\tanh(v/v_\varepsilon)$).
     Constant {
         /// Coefficient $\mu$.
         mu: f64,
@@ -49,14 +58,16 @@ impl Default for RollingResistance {
 
 impl RollingResistance {
     /// Signed resistance force along the direction of travel for load `fz` and longitudinal
-    /// speed `v` (opposes `v`).
+    /// speed `v` (opposes `v`), the direction regularised over the speed `v_eps` > 0
+    /// (module docs).
     #[inline]
-    pub fn force(&self, fz: f64, v: f64) -> f64 {
+    pub fn force(&self, fz: f64, v: f64, v_eps: f64) -> f64 {
         if fz <= 0.0 {
             return 0.0;
         }
+        let direction = (v / v_eps).tanh();
         match *self {
-            Self::Constant { mu } => -mu * fz * sign(v),
+            Self::Constant { mu } => -mu * fz * direction,
             Self::Smooth { mu0, v_max } => -mu0 * (v / v_max).tanh() * fz,
             Self::Pressure {
                 pressure,
@@ -72,7 +83,7 @@ impl RollingResistance {
                     * (fz / nominal_load).powf(beta)
                     * nominal_load
                     * (a + b * v.abs() + c * v * v);
-                -mag * sign(v)
+                -mag * direction
             }
         }
     }
@@ -103,17 +114,6 @@ impl RollingResistance {
     }
 }
 
-#[inline]
-fn sign(v: f64) -> f64 {
-    if v > 0.0 {
-        1.0
-    } else if v < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -137,11 +137,17 @@ mod tests {
                 c: 0.0,
             },
         ] {
-            assert_eq!(m.force(0.0, 2.0), 0.0);
-            assert_eq!(m.force(-5.0, 2.0), 0.0);
-            assert!(m.force(2e4, 2.0) < 0.0);
-            assert!(m.force(2e4, -2.0) > 0.0);
+            assert_eq!(m.force(0.0, 2.0, 0.1), 0.0);
+            assert_eq!(m.force(-5.0, 2.0, 0.1), 0.0);
+            assert!(m.force(2e4, 2.0, 0.1) < 0.0);
+            assert!(m.force(2e4, -2.0, 0.1) > 0.0);
+            // Continuous through rest: zero at v = 0, small for a creeping wheel.
+            assert_eq!(m.force(2e4, 0.0, 0.1), 0.0);
+            assert!(m.force(2e4, 1e-6, 0.1).abs() < 1e-3 * m.force(2e4, 2.0, 0.1).abs());
         }
-        assert!((RollingResistance::Constant { mu: 0.1 }.force(2e4, 1.0) + 2e3).abs() < 1e-9);
+        // Eq. (2) exactly at working speed: tanh(28) rounds to 1.
+        let c = RollingResistance::Constant { mu: 0.1 };
+        assert_eq!(c.force(2e4, 2.8, 0.1), -2e3);
+        assert_eq!(c.force(2e4, -2.8, 0.1), 2e3);
     }
 }
