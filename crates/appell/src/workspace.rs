@@ -107,6 +107,7 @@ impl Workspace {
         self.vel[body.0].point_velocity(&(self.com_w[body.0] - self.origin))
     }
     /// Velocity of a body point given in world coordinates.
+    #[inline]
     pub fn point_velocity(&self, body: BodyId, point: &Vec3) -> Vec3 {
         self.vel[body.0].point_velocity(&(point - self.origin))
     }
