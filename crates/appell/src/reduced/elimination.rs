@@ -70,13 +70,6 @@ pub(crate) struct Reduced {
     /// `gcols` ($D_1$, then $D_0$).
     pub gd: Vec<f64>,
     pub gcols: Vec<usize>,
-    /// Rows of [`gd`](Self::gd) whose $G$ part is not structurally zero (a driven joint's is),
-    /// their velocities `gpc` and their $G$ parts packed row-major in `gp` ($n_v$ each).
-    pub gactive: Vec<usize>,
-    pub gpc: Vec<usize>,
-    pub gp: Vec<f64>,
-    /// Scratch for one coefficient per row of `gp`.
-    pub coef: Vec<f64>,
     pub work: DMatrix<f64>,
     pub work_b: DVector<f64>,
     pub rows: Vec<usize>,
@@ -87,7 +80,7 @@ pub(crate) struct Reduced {
     pub u: DVector<f64>,
     pub udot: DVector<f64>,
     pub tau: DVector<f64>,
-    /// $M G$, row-major in the buffer ($n_u$ rows of $n_v$).
+    /// $M G$ ($n_u \times n_v$).
     pub mg: DMatrix<f64>,
     pub mred: DMatrix<f64>,
     pub fred: DVector<f64>,
@@ -138,10 +131,6 @@ impl Reduced {
             piv: vec![0; m1],
             gd: vec![0.0; m * (nv + 1)],
             gcols: vec![0; m],
-            gactive: Vec::with_capacity(m),
-            gpc: Vec::with_capacity(m),
-            gp: Vec::with_capacity(m * nv),
-            coef: vec![0.0; m],
             work: DMatrix::zeros(m, nu),
             work_b: DVector::zeros(m),
             rows: vec![0; m],
@@ -318,9 +307,6 @@ impl Reduced {
             .fold(0.0, f64::max);
         // P = -E0 A0_R, kept sparse.
         self.p_list.clear();
-        self.gactive.clear();
-        self.gactive.extend(0..m1);
-        let a = self.a.as_slice();
         for i in 0..m0 {
             self.p_off[i] = self.p_list.len();
             for c in (0..nu).filter(|&c| self.pos[c] != IN_D0) {
@@ -331,14 +317,8 @@ impl Reduced {
                     self.p_list.push((c, p));
                 }
             }
-            if self.p_list.len() > self.p_off[i] {
-                self.gactive.push(m1 + i);
-            }
         }
         self.p_off[m0] = self.p_list.len();
-        self.gpc.clear();
-        self.gpc.extend(self.gactive.iter().map(|&r| self.gcols[r]));
-        self.gp.resize(self.gactive.len() * (nu - m), 0.0);
         Ok(())
     }
 
@@ -531,9 +511,6 @@ impl Reduced {
                     row[j - m1] += p;
                 }
             }
-        }
-        for (dst, &r) in self.gp.chunks_exact_mut(nv.max(1)).zip(&self.gactive) {
-            dst.copy_from_slice(&self.gd[r * wd..r * wd + nv]);
         }
         self.gmat.as_mut_slice().fill(0.0);
         self.gvec.as_mut_slice().fill(0.0);

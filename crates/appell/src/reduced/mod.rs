@@ -378,65 +378,55 @@ fn project(mass: &DMatrix<f64>, red: &mut Reduced) {
         return;
     }
     let ms = mass.as_slice();
-    let (gp, gpc, indep) = (&red.gp, &red.gpc, &red.indep);
-    let coef = &mut red.coef[..gpc.len()];
-    // M G, row-major (row i: n_v entries): (M G)_ij = M_{i,c_j} + sum_r M_{i,d_r} G_{d_r,j},
-    // with M_{i,k} = M_{k,i} read down column i (M is exactly symmetric): each row is one
-    // combination of G's packed dependent rows.
+    let g = red.gmat.as_slice();
+    // M G by columns: (M G)_j = sum_k G_kj M_k over the non-zero entries of G's column j
+    // (one unit entry and the dependent rows), each a contiguous column of M. At these
+    // sizes (n_u = 17, n_v = 8) the dense column sweeps beat the sparse row combinations.
     let mg = red.mg.as_mut_slice();
-    for (row, mcol) in mg.chunks_exact_mut(nv).zip(ms.chunks_exact(nu)) {
-        for (x, &cj) in row.iter_mut().zip(indep) {
-            *x = mcol[cj];
-        }
-        for (c, &d) in coef.iter_mut().zip(gpc) {
-            *c = mcol[d];
-        }
-        axpy_rows(row, coef, gp);
-    }
-    // G^T (M G) by rows: row i is (M G)'s row c_i plus its dependent rows weighted by
-    // G_{d_r,i}; the lower triangle is kept and mirrored, so the result is exactly symmetric.
-    let mr = red.mred.as_mut_slice();
-    for (i, (row, &ci)) in mr.chunks_exact_mut(nv).zip(indep).enumerate() {
-        row.copy_from_slice(&mg[ci * nv..ci * nv + nv]);
-        for (g, &d) in gp.chunks_exact(nv).zip(gpc) {
-            let c = g[i];
-            if c != 0.0 {
-                for (o, x) in row.iter_mut().zip(&mg[d * nv..d * nv + nv]) {
-                    *o += c * x;
+    for (mgc, gc) in mg.chunks_exact_mut(nu).zip(g.chunks_exact(nu)) {
+        mgc.fill(0.0);
+        for (&gk, mk) in gc.iter().zip(ms.chunks_exact(nu)) {
+            if gk != 0.0 {
+                for (o, &x) in mgc.iter_mut().zip(mk) {
+                    *o += gk * x;
                 }
             }
         }
     }
-    // Stored column-major, row i above is column i; its entries j <= i are the original
-    // lower-triangle sums: mirror them over the others.
-    for i in 0..nv {
-        for j in 0..i {
-            mr[j * nv + i] = mr[i * nv + j];
+    // G^T (M G): the lower triangle by column dot products, mirrored, so the result is
+    // exactly symmetric.
+    let mr = red.mred.as_mut_slice();
+    for (j, mgc) in mg.chunks_exact(nu).enumerate() {
+        for (i, gc) in g.chunks_exact(nu).enumerate().skip(j) {
+            let x = dot(gc, mgc);
+            mr[j * nv + i] = x;
+            mr[i * nv + j] = x;
         }
     }
-    // F~ = G^T tmp = tmp_I + sum_r tmp_{d_r} (row r of G).
+    // F~ = G^T tmp.
     let tmp = red.tmp.as_slice();
-    let fred = red.fred.as_mut_slice();
-    for (f, &ci) in fred.iter_mut().zip(indep) {
-        *f = tmp[ci];
+    for (f, gc) in red.fred.as_mut_slice().iter_mut().zip(g.chunks_exact(nu)) {
+        *f = dot(gc, tmp);
     }
-    for (c, &d) in coef.iter_mut().zip(gpc) {
-        *c = tmp[d];
-    }
-    axpy_rows(fred, coef, gp);
 }
 
-/// `out += sum_r coef[r] * rows[r]` for the rows of length `out.len()` packed in `rows`;
-/// zero coefficients are skipped (the rows of $G$ and the columns of $M$ are sparse).
+/// $x \cdot y$, four partial sums (vectorisable).
 #[inline]
-fn axpy_rows(out: &mut [f64], coef: &[f64], rows: &[f64]) {
-    for (&c, g) in coef.iter().zip(rows.chunks_exact(out.len())) {
-        if c != 0.0 {
-            for (o, x) in out.iter_mut().zip(g) {
-                *o += c * x;
-            }
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let tail: f64 = xc
+        .remainder()
+        .iter()
+        .zip(yc.remainder())
+        .map(|(a, b)| a * b)
+        .sum();
+    for (a, b) in xc.zip(yc) {
+        for l in 0..4 {
+            acc[l] += a[l] * b[l];
         }
     }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// Whether the current partition's dependent block has become ill-conditioned: its smallest
