@@ -494,7 +494,7 @@ impl Constraint for DrivenJoint {
 }
 
 /// A fixed linear coupling of one-degree-of-freedom joint velocities,
-/// $\sum_k c_k u_{j_k} = \dot f(t)$: a gear or belt ratio ($u_a - r\,u_b = 0$), a mimic joint,
+/// $\sum_k c_k u_{j_k} = \dot f(t)$: a gear or belt ratio ($u_a - r\\,u_b = 0$), a mimic joint,
 /// a differential ($u_l + u_r - 2u_c = 0$); $\gamma = \ddot f$. Its row is constant
 /// ([`Constraint::constant_rows`]), so it is eliminated once per partition.
 #[derive(Clone, Debug)]

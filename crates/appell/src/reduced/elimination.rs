@@ -6,11 +6,11 @@
 //! With their dependent columns $D_0$, the other columns $R$ and $E_0 = A_{0,D_0}^{-1}$,
 //! $$u_{D_0} = P\\,u_R + E_0\\, b_0,\qquad P = -E_0 A_{0,R},$$
 //! and the remaining $m_1$ rows become
-//! $$A_1' u_R = b_1',\qquad A_1' = A_{1,R} + A_{1,D_0} P,\qquad
-//!   b_1' = b_1 - A_{1,D_0} E_0\\, b_0,$$
+//! $$A_1^\prime u_R = b_1^\prime,\qquad A_1^\prime = A_{1,R} + A_{1,D_0} P,\qquad
+//!   b_1^\prime = b_1 - A_{1,D_0} E_0\\, b_0,$$
 //! of which only the $m_1 \times m_1$ dependent block is factored at every evaluation. $P$ is
 //! sparse (a driven joint's row of $P$ is zero, a coupling's has one entry), so forming
-//! $A_1'$ costs little more than gathering $A_1$.
+//! $A_1^\prime$ costs little more than gathering $A_1$.
 //!
 //! [`Constraint::constant_rows`]: crate::constraint::Constraint::constant_rows
 
@@ -60,7 +60,7 @@ pub(crate) struct Reduced {
     /// Smallest pivot of the constant block (absolute) and its largest entry.
     pub pivot0: f64,
     pub amax0: f64,
-    /// Row-major $m_1 \times (m_1 + n_v + 1)$: $[A_{1,D_1}'\\;\\; -A_{1,I}'\\;\\; b_1']$ (row $k$
+    /// Row-major $m_1 \times (m_1 + n_v + 1)$: $[A_{1,D_1}^\prime\\;\\; -A_{1,I}^\prime\\;\\; b_1^\prime]$ (row $k$
     /// from row `r1[k]` of $A$) eliminated in place by [`factor`](Self::factor): the LU
     /// factors (multipliers below the diagonal), then, after [`form_g`](Self::form_g), the
     /// rows of $[G\\;\\; g]$ of `d1`.
@@ -373,7 +373,7 @@ impl Reduced {
         }
     }
 
-    /// Forms $[A_{1,D_1}'\\; -A_{1,I}'\\; b_1']$ from the current $A$, $b$ and factors it
+    /// Forms $[A_{1,D_1}^\prime\\; -A_{1,I}^\prime\\; b_1^\prime]$ from the current $A$, $b$ and factors it
     /// (LU with partial pivoting, which also runs the forward substitution of $G$ and $g$);
     /// the smallest pivot relative to the largest entry of $A$, or `None` when singular.
     pub(crate) fn factor(&mut self) -> Option<f64> {
@@ -451,7 +451,7 @@ impl Reduced {
         Some(min_pivot / scale)
     }
 
-    /// Solves $A_{1,D_1}' x = y$ in place (`y` of length $m_1$) with the factors of
+    /// Solves $A_{1,D_1}^\prime x = y$ in place (`y` of length $m_1$) with the factors of
     /// [`factor`](Self::factor).
     fn solve(&self, y: &mut [f64]) {
         let (m1, st) = (self.m1(), self.stride());
