@@ -489,47 +489,14 @@ pub fn forward_dynamics_crba<'w>(
 /// run-time `n` otherwise.
 macro_rules! small_sizes {
     ($n:expr, |$v:ident| $body:expr) => {
+        small_sizes!(@arms $n, $v, $body, 1 2 3 4 5 6 7 8 9 10)
+    };
+    (@arms $n:expr, $v:ident, $body:expr, $($k:literal)*) => {
         match $n {
-            1 => {
-                let $v = 1;
+            $($k => {
+                let $v = $k;
                 $body
-            }
-            2 => {
-                let $v = 2;
-                $body
-            }
-            3 => {
-                let $v = 3;
-                $body
-            }
-            4 => {
-                let $v = 4;
-                $body
-            }
-            5 => {
-                let $v = 5;
-                $body
-            }
-            6 => {
-                let $v = 6;
-                $body
-            }
-            7 => {
-                let $v = 7;
-                $body
-            }
-            8 => {
-                let $v = 8;
-                $body
-            }
-            9 => {
-                let $v = 9;
-                $body
-            }
-            10 => {
-                let $v = 10;
-                $body
-            }
+            })*
             $v => $body,
         }
     };

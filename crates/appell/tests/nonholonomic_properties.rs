@@ -808,6 +808,35 @@ fn rolling_contact_gamma_matches_finite_differences() {
     }
 }
 
+/// `model` at a random state (Cardan pitch well inside ±π/2) with random forces.
+fn random_sample(model: Model, rng: &mut Rng) -> Sample {
+    let q: Vec<f64> = (0..model.nq()).map(|_| rng.uniform(-1.2, 1.2)).collect();
+    let v: Vec<f64> = (0..model.nv()).map(|_| rng.uniform(-2.0, 2.0)).collect();
+    let tau: Vec<f64> = (0..model.nu()).map(|_| rng.uniform(-3.0, 3.0)).collect();
+    Sample {
+        model,
+        t: rng.uniform(0.0, 2.0),
+        q,
+        v,
+        tau,
+    }
+}
+
+/// Checks the models `draw(seed)` builds for seeds 0..60, each at a random state drawn with
+/// the generator it returns; at least 40 draws must be usable.
+fn check_draws(draw: impl Fn(u64) -> (Model, Rng)) {
+    let mut checked = 0;
+    for seed in 0..60u64 {
+        let (model, mut rng) = draw(seed);
+        match check_sample(&random_sample(model, &mut rng)) {
+            Ok(true) => checked += 1,
+            Ok(false) => {}
+            Err(msg) => panic!("seed {seed}: {msg}"),
+        }
+    }
+    assert!(checked >= 40, "only {checked} usable draws");
+}
+
 /// A builder holding the bodies and joints of `model` (no constraints), to extend.
 fn rebuild(model: &Model) -> ModelBuilder {
     let mut b = ModelBuilder::new();
@@ -830,8 +859,7 @@ fn rebuild(model: &Model) -> ModelBuilder {
 /// The driven joint's γ and the reduced equations with it, against the multiplier form.
 #[test]
 fn driven_joint_in_random_trees_matches_multiplier_form() {
-    let mut checked = 0;
-    for seed in 0..60u64 {
+    check_draws(|seed| {
         let base = tree_from_seed(2 + (seed as usize % 4), 1000 + seed);
         // Rebuild with a driven revolute/prismatic joint added as a new leaf.
         let mut rng = Rng(seed);
@@ -858,24 +886,8 @@ fn driven_joint_in_random_trees_matches_multiplier_form() {
             rng.vec3(0.3),
             rng.unit(),
         ));
-        let model = b.build().unwrap();
-        let q: Vec<f64> = (0..model.nq()).map(|_| rng.uniform(-1.2, 1.2)).collect();
-        let v: Vec<f64> = (0..model.nv()).map(|_| rng.uniform(-2.0, 2.0)).collect();
-        let tau: Vec<f64> = (0..model.nu()).map(|_| rng.uniform(-3.0, 3.0)).collect();
-        let s = Sample {
-            model,
-            t: rng.uniform(0.0, 2.0),
-            q,
-            v,
-            tau,
-        };
-        match check_sample(&s) {
-            Ok(true) => checked += 1,
-            Ok(false) => {}
-            Err(msg) => panic!("seed {seed}: {msg}"),
-        }
-    }
-    assert!(checked >= 40, "only {checked} usable draws");
+        (b.build().unwrap(), rng)
+    });
 }
 
 /// Constant rows eliminated once per partition (a gear-type [`JointCoupling`] between two new
@@ -883,8 +895,7 @@ fn driven_joint_in_random_trees_matches_multiplier_form() {
 /// the coupling's row has two entries, so its elimination fills the other rows (P ≠ 0).
 #[test]
 fn joint_coupling_in_random_trees_matches_multiplier_form() {
-    let mut checked = 0;
-    for seed in 0..60u64 {
+    check_draws(|seed| {
         let base = tree_from_seed(2 + (seed as usize % 4), 2000 + seed);
         let mut rng = Rng(seed ^ 0x5eed);
         let mut b = rebuild(&base.model);
@@ -917,24 +928,8 @@ fn joint_coupling_in_random_trees_matches_multiplier_form() {
             rng.vec3(0.3),
             rng.unit(),
         ));
-        let model = b.build().unwrap();
-        let q: Vec<f64> = (0..model.nq()).map(|_| rng.uniform(-1.2, 1.2)).collect();
-        let v: Vec<f64> = (0..model.nv()).map(|_| rng.uniform(-2.0, 2.0)).collect();
-        let tau: Vec<f64> = (0..model.nu()).map(|_| rng.uniform(-3.0, 3.0)).collect();
-        let s = Sample {
-            model,
-            t: rng.uniform(0.0, 2.0),
-            q,
-            v,
-            tau,
-        };
-        match check_sample(&s) {
-            Ok(true) => checked += 1,
-            Ok(false) => {}
-            Err(msg) => panic!("seed {seed}: {msg}"),
-        }
-    }
-    assert!(checked >= 40, "only {checked} usable draws");
+        (b.build().unwrap(), rng)
+    });
 }
 
 /// A named partition that makes a coupled velocity independent and its partner dependent
