@@ -33,14 +33,7 @@ fn m6(m: &Motion) -> Vector6<f64> {
 
 #[inline]
 fn f6(f: &Force) -> Vector6<f64> {
-    Vector6::new(
-        f.angular.x,
-        f.angular.y,
-        f.angular.z,
-        f.linear.x,
-        f.linear.y,
-        f.linear.z,
-    )
+    Vector6::from(arr6_force(f))
 }
 
 #[inline]
