@@ -366,7 +366,9 @@ impl ModelBuilder {
             constraints: Vec::new(),
             forces: Vec::new(),
             n_rows: 0,
+            plan: Default::default(),
         };
+        model.plan = crate::kinematics::Plan::new(&model);
         let mut names = HashSet::new();
         for c in &self.constraints {
             let mut c = c.clone();

@@ -76,7 +76,7 @@ pub fn crba<'w>(model: &Model, ws: &'w mut Workspace) -> &'w nalgebra::DMatrix<f
         let (left, right) = mass.split_at_mut(k * nu);
         let mcol = &mut right[..nu];
         // Grouped by shape, so that each loop takes the dot product its columns need.
-        let groups = ws.plan.ancestors_of(k);
+        let groups = model.plan.ancestors_of(k);
         for (shape, cols) in [Shape::Linear, Shape::Angular, Shape::Full]
             .into_iter()
             .zip(groups)
@@ -143,7 +143,7 @@ fn rnea_into(
         }
         ws.acc[i] = a;
         // A massless body has no inertial force.
-        let mut f = if ws.plan.bodies[i].massless {
+        let mut f = if model.plan.bodies[i].massless {
             Force::zero()
         } else {
             let inertia = &ws.inertia_w[i];

@@ -17,7 +17,7 @@ use crate::spatial::{
 };
 use crate::workspace::Workspace;
 
-/// How the passes treat one body, decided once per model by [`Workspace::new`] from what
+/// How the passes treat one body, decided once when the model is built, from what
 /// does not change with the state (the model is immutable).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct BodyPlan {
@@ -97,8 +97,9 @@ impl Shape {
     }
 }
 
-/// Evaluation choices for a model, made once by [`Workspace::new`].
-#[derive(Clone, Debug, PartialEq)]
+/// Evaluation choices for a model, made once when the model is built (kept in the model, so
+/// that a workspace serves any model of its sizes).
+#[derive(Clone, Debug, Default, PartialEq)]
 pub(crate) struct Plan {
     /// One per body, in body order.
     pub bodies: Vec<BodyPlan>,
@@ -222,20 +223,9 @@ pub(crate) fn column(jac: &[f64], k: usize) -> Motion {
 }
 
 fn positions_pass(model: &Model, ws: &mut Workspace, q: &[f64]) {
-    // The workspace's plan was made for this model (no allocation: the check runs in the
-    // allocation-counting tests too).
-    debug_assert!(
-        model.bodies.len() == ws.plan.bodies.len()
-            && model
-                .bodies
-                .iter()
-                .zip(&ws.plan.bodies)
-                .all(|(b, p)| BodyPlan::of(b) == *p),
-        "workspace made for another model"
-    );
     let jac = ws.jac.as_mut_slice();
     for (i, b) in model.bodies.iter().enumerate() {
-        let plan = ws.plan.bodies[i];
+        let plan = model.plan.bodies[i];
         let j = &b.joint;
         // Joint frame in world axes: parent pose ∘ placement.
         let (rp, tp) = match b.parent {
@@ -427,6 +417,51 @@ mod tests {
     use crate::{Inertia, ModelBuilder, WORLD};
     use approx::assert_relative_eq;
 
+    /// One workspace serves every model of its sizes: the evaluation plan lives in the model.
+    /// Two chains of the same shape, one with a massless middle body, a diagonal inertia and
+    /// coordinate axes, the other with none of these, give through one workspace the mass
+    /// matrices and biases that fresh workspaces give.
+    #[test]
+    fn one_workspace_serves_models_of_the_same_sizes() {
+        let chain = |special: bool| {
+            let mut b = ModelBuilder::new();
+            let full = Inertia::new(
+                2.0,
+                Vec3::new(0.1, 0.2, 0.0),
+                crate::Mat3::new(0.5, 0.1, 0.0, 0.1, 0.4, 0.05, 0.0, 0.05, 0.3),
+            );
+            let (mid, axis) = if special {
+                (Inertia::zero(), Vec3::y())
+            } else {
+                (full, Vec3::new(0.0, 0.6, 0.8))
+            };
+            b.body("a", full).body("b", mid).body("c", full);
+            let p = Transform::from_xyz_rpy(Vec3::new(0.3, 0.0, 0.1), Vec3::new(0.1, 0.2, 0.0));
+            b.joint("a", JointKind::Free, WORLD, "a", p);
+            b.joint("b", JointKind::Revolute { axis }, "a", "b", p);
+            b.joint("c", JointKind::Revolute { axis: Vec3::z() }, "b", "c", p);
+            b.build().expect("model")
+        };
+        let (m1, m2) = (chain(true), chain(false));
+        assert_ne!(m1.plan, m2.plan);
+        let q: Vec<f64> = (0..m1.nq()).map(|i| 0.2 * (i as f64 + 1.0)).collect();
+        let u: Vec<f64> = (0..m1.nu()).map(|i| 0.3 - 0.1 * i as f64).collect();
+        let mut shared = Workspace::new(&m1);
+        for m in [&m1, &m2, &m1] {
+            let mut fresh = Workspace::new(m);
+            let want = crate::dynamics::mass_matrix(m, &mut fresh, &q)
+                .unwrap()
+                .clone();
+            let got = crate::dynamics::mass_matrix(m, &mut shared, &q).unwrap();
+            assert_eq!(*got, want);
+            let want = crate::dynamics::bias(m, &mut fresh, &q, &u)
+                .unwrap()
+                .clone();
+            let got = crate::dynamics::bias(m, &mut shared, &q, &u).unwrap();
+            assert_eq!(*got, want);
+        }
+    }
+
     /// The specialised joint paths (coordinate-axis revolutes, rotated placements, free and
     /// spherical joints below other bodies, a massless body) give the poses and Jacobian
     /// columns of the definition: pose = parent ∘ placement ∘ X_J(q), column = world
@@ -473,7 +508,10 @@ mod tests {
         }
         let model = b.build().expect("model");
         let mut ws = Workspace::new(&model);
-        assert!(ws.plan.bodies[3].massless && ws.plan.bodies[2].coordinate_axis == Some((1, true)));
+        assert!(
+            model.plan.bodies[3].massless
+                && model.plan.bodies[2].coordinate_axis == Some((1, true))
+        );
         let q: Vec<f64> = (0..model.nq())
             .map(|i| 0.3 * (i as f64 + 1.0).sin())
             .collect();

@@ -107,6 +107,8 @@ pub struct Model {
     pub(crate) forces: Vec<Box<dyn crate::force::ForceElement>>,
     /// Total number of constraint rows.
     pub(crate) n_rows: usize,
+    /// Evaluation choices derived from the tree once, when it is built.
+    pub(crate) plan: crate::kinematics::Plan,
 }
 
 impl Model {

@@ -40,8 +40,6 @@ pub struct Workspace {
     pub(crate) a0_c: Vec<Vec3>,
     pub(crate) eps0: Vec<Vec3>,
     pub(crate) red: crate::reduced::Reduced,
-    /// Per-body evaluation choices derived from the model once.
-    pub(crate) plan: crate::kinematics::Plan,
 }
 
 impl Workspace {
@@ -78,7 +76,6 @@ impl Workspace {
             a0_c: vec![Vec3::zeros(); nb],
             eps0: vec![Vec3::zeros(); nb],
             red: crate::reduced::Reduced::new(model),
-            plan: crate::kinematics::Plan::new(model),
         }
     }
 
