@@ -66,9 +66,7 @@ pub(crate) struct Reduced {
     /// rows of $[G\\;\\; g]$ of `d1`.
     pub aug: Vec<f64>,
     pub piv: Vec<usize>,
-    /// Row-major $m \times (n_v + 1)$: the rows of $[G\\;\\; g]$ of the dependent velocities
-    /// `gcols` ($D_1$, then $D_0$).
-    pub gd: Vec<f64>,
+    /// The dependent velocities, $D_1$ then $D_0$.
     pub gcols: Vec<usize>,
     pub work: DMatrix<f64>,
     pub work_b: DVector<f64>,
@@ -129,7 +127,6 @@ impl Reduced {
             amax0: 0.0,
             aug: vec![0.0; m1 * (m1 + nv + 1)],
             piv: vec![0; m1],
-            gd: vec![0.0; m * (nv + 1)],
             gcols: vec![0; m],
             work: DMatrix::zeros(m, nu),
             work_b: DVector::zeros(m),
@@ -163,14 +160,6 @@ impl Reduced {
     /// Row stride of [`aug`](Self::aug).
     fn stride(&self) -> usize {
         self.m1() + self.nv() + 1
-    }
-
-    /// The dependent velocities and their rows of $[G\\;\\; g]$ ($n_v + 1$ entries each).
-    pub(crate) fn g_rows(&self) -> impl Iterator<Item = (usize, &[f64])> {
-        self.gcols
-            .iter()
-            .copied()
-            .zip(self.gd.chunks_exact(self.nv() + 1))
     }
 
     /// Complete-pivoting elimination on a copy of $A$, the constant rows first, over the
@@ -476,12 +465,11 @@ impl Reduced {
         }
     }
 
-    /// Forms the dependent rows of $[G\\;\\; g]$ ([`gd`](Self::gd)): back substitution on
-    /// the right-hand sides of [`aug`](Self::aug) for $D_1$, then $P$ applied for $D_0$;
-    /// also the full $G$, $g$ for [`Workspace::g`](crate::Workspace::g).
+    /// Forms $G$ and $g$ ([`gmat`](Self::gmat), [`gvec`](Self::gvec)): back substitution on
+    /// the right-hand sides of [`aug`](Self::aug) for the rows of $D_1$, unit rows for the
+    /// independent velocities, then $P$ applied for the rows of $D_0$.
     pub(crate) fn form_g(&mut self) {
         let (m1, nv, st) = (self.m1(), self.nv(), self.stride());
-        let wd = nv + 1;
         for i in (0..m1).rev() {
             let (head, tail) = self.aug.split_at_mut((i + 1) * st);
             let (u, x) = head[i * st..].split_at_mut(m1);
@@ -494,36 +482,30 @@ impl Reduced {
                 *xi /= d;
             }
         }
-        let (g1, g0) = self.gd.split_at_mut(m1 * wd);
-        for (dst, src) in g1.chunks_exact_mut(wd).zip(self.aug.chunks_exact(st)) {
-            dst.copy_from_slice(&src[m1..]);
-        }
-        for (i, row) in g0.chunks_exact_mut(wd).enumerate() {
-            row.fill(0.0);
-            row[nv] = self.t0[i];
-            for &(col, p) in &self.p_list[self.p_off[i]..self.p_off[i + 1]] {
-                let j = self.pos[col];
-                if j < m1 {
-                    for (x, y) in row.iter_mut().zip(&g1[j * wd..j * wd + wd]) {
-                        *x += p * y;
-                    }
-                } else {
-                    row[j - m1] += p;
-                }
-            }
-        }
-        self.gmat.as_mut_slice().fill(0.0);
-        self.gvec.as_mut_slice().fill(0.0);
         let nu = self.gmat.nrows();
         let g = self.gmat.as_mut_slice();
+        let gv = self.gvec.as_mut_slice();
+        g.fill(0.0);
+        gv.fill(0.0);
         for (j, &col) in self.indep.iter().enumerate() {
             g[j * nu + col] = 1.0;
         }
-        for (row, &d) in self.gd.chunks_exact(wd).zip(&self.gcols) {
-            for (j, &x) in row[..nv].iter().enumerate() {
+        for (row, &d) in self.aug.chunks_exact(st).zip(&self.d1) {
+            for (j, &x) in row[m1..m1 + nv].iter().enumerate() {
                 g[j * nu + d] = x;
             }
-            self.gvec[d] = row[nv];
+            gv[d] = row[st - 1];
+        }
+        // The rows of D0: P applied to the rows of R (the unit rows of the independent
+        // velocities and the rows of D1 just written).
+        for (i, &d) in self.d0.iter().enumerate() {
+            let terms = &self.p_list[self.p_off[i]..self.p_off[i + 1]];
+            gv[d] = terms
+                .iter()
+                .fold(self.t0[i], |s, &(col, p)| s + p * gv[col]);
+            for gc in g.chunks_exact_mut(nu) {
+                gc[d] = terms.iter().fold(0.0, |s, &(col, p)| s + p * gc[col]);
+            }
         }
     }
 

@@ -224,19 +224,11 @@ pub fn velocities_from_pseudo(
     }
     red.quality = red.factor().ok_or(DynamicsError::SingularPartition)?;
     red.form_g();
-    let nv = red.indep.len();
+    // u = g + G v by columns of G; the independent entries are v exactly.
+    combine_columns(red.u.as_mut_slice(), red.gvec.as_slice(), &red.gmat, v);
     for (&col, &vj) in red.indep.iter().zip(v) {
         red.u[col] = vj;
     }
-    let mut u = std::mem::replace(&mut red.u, DVector::zeros(0));
-    for (d, row) in red.g_rows() {
-        let mut s = row[nv];
-        for (g, vj) in row[..nv].iter().zip(v) {
-            s += g * vj;
-        }
-        u[d] = s;
-    }
-    red.u = u;
     Ok(())
 }
 
@@ -350,19 +342,16 @@ fn reduced_with_u(
     fac.copy_from_slice(red.mred.as_slice());
     cholesky_factor(fac, nv).ok_or(DynamicsError::ReducedMassNotPositiveDefinite)?;
     cholesky_solve_packed(fac, nv, red.vdot.as_mut_slice());
-    // udot = G vdot + w: unit rows of G for the independent velocities, w zero there.
+    // udot = w + G vdot; w is zero on the independent velocities, their entries are vdot.
+    combine_columns(
+        red.udot.as_mut_slice(),
+        red.w.as_slice(),
+        &red.gmat,
+        red.vdot.as_slice(),
+    );
     for (&col, &x) in red.indep.iter().zip(red.vdot.iter()) {
         red.udot[col] = x;
     }
-    let mut udot = std::mem::replace(&mut red.udot, DVector::zeros(0));
-    for (d, row) in red.g_rows() {
-        let mut s = red.w[d];
-        for (g, x) in row[..nv].iter().zip(red.vdot.iter()) {
-            s += g * x;
-        }
-        udot[d] = s;
-    }
-    red.udot = udot;
     Ok(())
 }
 
@@ -407,6 +396,17 @@ fn project(mass: &DMatrix<f64>, red: &mut Reduced) {
     let tmp = red.tmp.as_slice();
     for (f, gc) in red.fred.as_mut_slice().iter_mut().zip(g.chunks_exact(nu)) {
         *f = dot(gc, tmp);
+    }
+}
+
+/// `out = base + sum_j x_j G_j` over the columns $G_j$ of `g`, in turn.
+#[inline]
+fn combine_columns(out: &mut [f64], base: &[f64], g: &DMatrix<f64>, x: &[f64]) {
+    out.copy_from_slice(base);
+    for (gc, &xj) in g.as_slice().chunks_exact(out.len()).zip(x) {
+        for (o, &gi) in out.iter_mut().zip(gc) {
+            *o += gi * xj;
+        }
     }
 }
 
