@@ -356,10 +356,10 @@ fn reduced_with_u(
 }
 
 /// $\tilde M = G^T M G$ (into `mred`, via `mg` = $M G$) and $\tilde F = G^T$ `tmp` (into
-/// `fred`), using the structure of $G$: its row of an independent velocity is a unit row,
-/// only the $m$ dependent rows (in [`Reduced::aug`]) are dense. Costs $O(n_u n_v (1 + m))$
-/// instead of the dense $O(n_u^2 n_v)$, on contiguous columns of $M$ and rows of $M G$, and
-/// allocates nothing (a dense `gemm` of this size packs through a heap buffer).
+/// `fred`) by sweeps over the columns of $G$ (zero entries of $G$ skipped) and dot products:
+/// $O(n_u^2 n_v)$ on contiguous columns, which at the sizes of vehicle models beats the sparse
+/// $O(n_u n_v (1 + m))$ row combinations, and allocates nothing (a `gemm` of this size packs
+/// through a heap buffer).
 fn project(mass: &DMatrix<f64>, red: &mut Reduced) {
     let nu = mass.nrows();
     let nv = red.indep.len();
