@@ -368,7 +368,7 @@ impl ModelBuilder {
             n_rows: 0,
             plan: Default::default(),
         };
-        model.plan = crate::kinematics::Plan::new(&model);
+        model.plan = crate::plan::Plan::new(&model);
         let mut names = HashSet::new();
         for c in &self.constraints {
             let mut c = c.clone();

@@ -14,8 +14,9 @@
 use nalgebra::{Const, DVector, Matrix6, SMatrix, Vector6};
 
 use crate::error::{DynamicsError, check_input};
-use crate::kinematics::{Shape, column, update_kinematics, update_positions};
+use crate::kinematics::{column, update_kinematics, update_positions};
 use crate::model::Model;
+use crate::plan::Shape;
 use crate::spatial::{Force, Motion, SpatialInertia, Vec3};
 use crate::workspace::Workspace;
 

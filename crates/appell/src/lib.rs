@@ -157,6 +157,7 @@ pub mod integrate;
 pub mod joint;
 pub mod kinematics;
 pub mod model;
+mod plan;
 pub mod reduced;
 pub mod simulation;
 pub mod spatial;

@@ -108,7 +108,7 @@ pub struct Model {
     /// Total number of constraint rows.
     pub(crate) n_rows: usize,
     /// Evaluation choices derived from the tree once, when it is built.
-    pub(crate) plan: crate::kinematics::Plan,
+    pub(crate) plan: crate::plan::Plan,
 }
 
 impl Model {
