@@ -113,10 +113,10 @@ fn json(path: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-#[test]
-fn scenario_keeps_its_rows_and_marks_the_summary() {
-    let dir = temp_dir("scenario");
-    let out = dir.join("run");
+/// A 600 s `simulate` of the shipped tractor scenario with `flag`, once it has written 200 rows
+/// (one simulated second, well before its end): the child, its output folder and its CSV.
+fn long_tractor_run(name: &str, flag: &str) -> (Child, PathBuf, PathBuf) {
+    let out = temp_dir(name).join("run");
     let csv = out.join("timeseries.csv");
     let mut child = spawn(&[
         "simulate",
@@ -125,10 +125,15 @@ fn scenario_keeps_its_rows_and_marks_the_summary() {
         "run.duration=600",
         "--out",
         out.to_str().unwrap(),
-        "--json",
+        flag,
     ]);
-    // 200 rows: one simulated second, well before the 600 s end.
     wait_until(&mut child, "rows", || lines(&csv) > 200);
+    (child, out, csv)
+}
+
+#[test]
+fn scenario_keeps_its_rows_and_marks_the_summary() {
+    let (child, out, csv) = long_tractor_run("scenario", "--json");
     let o = interrupt(child);
     assert_eq!(o.status.code(), Some(130), "{o:?}");
     let (t, n, path) = parse_interrupted(&last_line(&o.stderr));
@@ -165,19 +170,7 @@ fn scenario_keeps_its_rows_and_marks_the_summary() {
 /// SIGTERM (what a scheduler sends before killing a job) is handled like Ctrl-C.
 #[test]
 fn sigterm_is_an_interruption_too() {
-    let dir = temp_dir("sigterm");
-    let out = dir.join("run");
-    let csv = out.join("timeseries.csv");
-    let mut child = spawn(&[
-        "simulate",
-        "scenarios/tractor-seedbed.toml",
-        "--set",
-        "run.duration=600",
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    wait_until(&mut child, "rows", || lines(&csv) > 200);
+    let (child, out, csv) = long_tractor_run("sigterm", "--quiet");
     let o = signal(child, libc::SIGTERM);
     assert_eq!(o.status.code(), Some(130), "{o:?}");
     let (t, n, _) = parse_interrupted(&last_line(&o.stderr));
