@@ -461,3 +461,22 @@ fn a_failing_run_keeps_its_rows_and_writes_no_summary() {
     assert!(!out.join("summary.json.tmp").exists());
     std::fs::remove_dir_all(&out).ok();
 }
+
+/// Summaries are re-read (`--json` prints the summary.json just written, the tests compare
+/// them): the JSON parser must give back the double that was written. This number came out of
+/// an interrupted run and was parsed one ulp off by serde_json's default float parser.
+#[test]
+fn summary_floats_survive_a_round_trip() {
+    for text in [
+        "1.8235224041322598e-11",
+        "0.1",
+        "2.79451266151586",
+        "5e-324",
+        "1.7976931348623157e308",
+    ] {
+        let v: Value = serde_json::from_str(text).unwrap();
+        // Rust's own parser rounds correctly.
+        let exact: f64 = text.parse().unwrap();
+        assert_eq!(v.as_f64(), Some(exact), "{text} parsed as {v}");
+    }
+}
