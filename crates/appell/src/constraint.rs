@@ -426,67 +426,48 @@ impl Constraint for RollingContact {
 }
 
 /// A driven (rheonomic) one-degree-of-freedom joint: $u_j = \dot f(t)$, so that
-/// $q_j = f(t)$ when started at $q_j(0) = f(0)$; $\gamma = \ddot f$.
+/// $q_j = f(t)$ when started at $q_j(0) = f(0)$; $\gamma = \ddot f$. The one-joint case of
+/// [`JointCoupling`] (coefficient 1), which it is built on.
 #[derive(Clone, Debug)]
-pub struct DrivenJoint {
-    name: String,
-    joint: String,
-    column: Option<usize>,
-    motion: TimeFunction,
-}
+pub struct DrivenJoint(JointCoupling);
 
 impl DrivenJoint {
     /// Drives the joint named `joint` along `motion`.
     pub fn new(name: impl Into<String>, joint: impl Into<String>, motion: TimeFunction) -> Self {
-        Self {
-            name: name.into(),
-            joint: joint.into(),
-            column: None,
-            motion,
-        }
+        Self(JointCoupling::new(name, [(joint.into(), 1.0)]).with_value(motion))
     }
     /// The prescribed motion.
     pub fn motion(&self) -> &TimeFunction {
-        &self.motion
+        &self.0.value
     }
     /// Velocity column of the driven joint (after binding).
     pub fn column(&self) -> Option<usize> {
-        self.column
+        self.0.columns.first().map(|&(col, _)| col)
     }
 }
 
 impl Constraint for DrivenJoint {
     fn name(&self) -> &str {
-        &self.name
+        self.0.name()
     }
     fn dim(&self) -> usize {
         1
     }
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
-        let missing = || UnknownReference {
-            kind: crate::ElementKind::Joint,
-            name: self.joint.clone(),
-        };
-        let j = model.joint(&self.joint).ok_or_else(missing)?;
-        if j.nu() != 1 {
-            return Err(missing());
-        }
-        self.column = Some(j.u_index);
-        Ok(())
+        self.0.bind(model)
     }
     fn rows(
         &self,
-        _model: &Model,
-        _ws: &Workspace,
+        model: &Model,
+        ws: &Workspace,
         t: f64,
-        mut a: DMatrixViewMut<'_, f64>,
+        a: DMatrixViewMut<'_, f64>,
         b: &mut [f64],
     ) {
-        a[(0, self.column.expect("bound"))] = 1.0;
-        b[0] = self.motion.eval(t)[1];
+        self.0.rows(model, ws, t, a, b);
     }
-    fn gamma(&self, _model: &Model, _ws: &Workspace, t: f64, _u: &[f64], gamma: &mut [f64]) {
-        gamma[0] = self.motion.eval(t)[2];
+    fn gamma(&self, model: &Model, ws: &Workspace, t: f64, u: &[f64], gamma: &mut [f64]) {
+        self.0.gamma(model, ws, t, u, gamma);
     }
     fn constant_rows(&self) -> bool {
         true
