@@ -202,14 +202,29 @@ impl Tyre {
 
     /// Contact geometry and forces on the current kinematics (positions and velocities).
     pub fn state(&self, ws: &Workspace, u: &[f64]) -> TyreState {
+        self.evaluate(ws, u).0
+    }
+
+    /// [`state`](Self::state), the spin axis (world) and the traction $P_k$, inlined into
+    /// [`apply`](ForceElement::apply) so that the state stays in registers there and the pose
+    /// is read once.
+    #[inline(always)]
+    fn evaluate(&self, ws: &Workspace, u: &[f64]) -> (TyreState, Vec3, f64) {
         let body = self.wheel_id.expect("bound");
         let p = &self.params;
         let pose = ws.pose(body);
         let c = pose.translation;
         let axis = pose.rotation.column(1).into_owned();
         let (h, gx, gy) = self.enveloped_ground(c.x, c.y, &axis);
-        let n = unit(Vec3::new(-gx, -gy, 1.0));
-        let ex = unit(axis.cross(&n));
+        // The normal N = (-g_x, -g_y, 1) and the forward M = a × N unnormalised: with
+        // |a × n| = |M|/|N|, e_x = M/|M| does not wait for n, and the two square roots and
+        // reciprocals run side by side rather than one after the other.
+        let big_n = Vec3::new(-gx, -gy, 1.0);
+        let big_m = axis.cross(&big_n);
+        let norm_m = big_m.norm();
+        let (inv_n, inv_m) = (1.0 / big_n.norm(), 1.0 / norm_m);
+        let n = big_n * inv_n;
+        let ex = big_m * inv_m;
         let ey = n.cross(&ex);
         // Vertical distance to the patch-mean ground, as the paper's wheel sees h(t) under it
         // (eqs. (1), (20)). The distance to the tangent plane, (C_z - h) n_z, would add
@@ -222,13 +237,18 @@ impl Tyre {
         let w = ws.angular_velocity_world(body).dot(&axis);
         let deflection = p.free_radius - d;
         let ddot = vc.z - gx * vc.x - gy * vc.y;
-        let vx = vc.dot(&ex);
+        // v·M formed while |M| is still being taken.
+        let vx_m = vc.dot(&big_m);
+        let vx = vx_m * inv_m;
         let rd = p.free_radius - deflection.max(0.0);
         let vr = w * rd;
+        // (v_r - v_x)/max(|v_r|, |v_x|, v_ε) with numerator and denominator scaled by |M|:
+        // the slip does not wait for the reciprocal 1/|M|, only for |M|.
         let slip = if self.rolling {
             0.0
         } else {
-            (vr - vx) / vr.abs().max(vx.abs()).max(p.slip_speed)
+            let vr_m = vr * norm_m;
+            (vr_m - vx_m) / vr_m.abs().max(vx_m.abs()).max(p.slip_speed * norm_m)
         };
         let mut state = TyreState {
             omega: omega_rel,
@@ -239,12 +259,10 @@ impl Tyre {
             vx,
             ..Default::default()
         };
-        if deflection <= 0.0 {
-            return state;
-        }
         let fz = (p.stiffness * deflection - p.damping * ddot).max(0.0);
-        if fz <= 0.0 {
-            return state;
+        // Lifted off, or the damper outweighs the spring: no ground force.
+        if deflection <= 0.0 || fz <= 0.0 {
+            return (state, axis, 0.0);
         }
         let mut pk = match (&p.traction, &self.skid) {
             _ if self.rolling => 0.0,
@@ -273,7 +291,7 @@ impl Tyre {
         state.fx = pk + pf;
         state.fy = fy;
         state.rolling = pf;
-        state
+        (state, axis, pk)
     }
 }
 
@@ -283,22 +301,17 @@ impl Tyre {
     /// envelops obstacles shorter than its patch, a harmonic of wavenumber $k$ passing with
     /// $\operatorname{sinc}(k\\,l_p/2)$.
     fn enveloped_ground(&self, x: f64, y: f64, axis: &Vec3) -> (f64, f64, f64) {
-        // Heading (axis × z, horizontal), unit.
-        let scale = 1.0 / (axis.x * axis.x + axis.y * axis.y).sqrt();
+        // Heading (axis × z, horizontal), unit; two quotients by the length rather than a
+        // reciprocal and two products: one operation less before the ground can be sampled.
+        let len = (axis.x * axis.x + axis.y * axis.y).sqrt();
         let (h, (gx, gy)) = self.terrain.segment_mean(
             x,
             y,
-            (axis.y * scale, -axis.x * scale),
+            (axis.y / len, -axis.x / len),
             0.5 * self.params.patch_length,
         );
         (h, gx, gy)
     }
-}
-
-/// `v / |v|` with one division.
-#[inline]
-fn unit(v: Vec3) -> Vec3 {
-    v * (1.0 / v.norm())
 }
 
 impl ForceElement for Tyre {
@@ -326,7 +339,7 @@ impl ForceElement for Tyre {
         u: &[f64],
         _tau: &mut [f64],
     ) -> Result<(), ForceFault> {
-        let s = self.state(ws, u);
+        let (s, axis, pk) = self.evaluate(ws, u);
         if s.fz == 0.0 {
             return Ok(());
         }
@@ -334,10 +347,11 @@ impl ForceElement for Tyre {
         let body = self.wheel_id.expect("bound");
         // Traction and side force at the contact; rolling resistance as the moment of the
         // forward-shifted pressure, opposing the spin (eq. (5): J w' = M - r_d (P_k + P_f)).
-        let f = n * s.fz + ex * (s.fx - s.rolling) + ey * s.fy;
-        let axis = ws.pose(body).rotation.column(1).into_owned();
+        let f = n * s.fz + ex * pk + ey * s.fy;
         let torque = axis * (s.rolling * s.rd);
-        if !f.iter().chain(torque.iter()).all(|x| x.is_finite()) {
+        // Branch-free finiteness probe: 0 x is 0 for finite x, NaN otherwise.
+        let probe = (f * 0.0 + torque * 0.0).sum();
+        if probe.is_nan() {
             return Err(ForceFault::NonFinite { value: f.norm() });
         }
         ws.apply_force(body, &s.contact, &f);
