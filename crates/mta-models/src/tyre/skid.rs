@@ -62,15 +62,18 @@ pub enum SkidError {
 }
 
 impl SkidPolynomial {
-    /// Skid $\delta(P)$.
+    /// Skid $\delta(P)$, in Estrin's form $P\\,[(a_1 + a_2 P) + P^2 (a_3 + a_4 P)]$ (two
+    /// independent halves: a shorter chain than Horner's on the tyre's path to its force).
     #[inline]
     pub fn skid(&self, p: f64) -> f64 {
-        p * (self.a1 + p * (self.a2 + p * (self.a3 + p * self.a4)))
+        let p2 = p * p;
+        p * ((self.a1 + p * self.a2) + p2 * (self.a3 + p * self.a4))
     }
-    /// Slope $d\delta/dP$.
+    /// Slope $d\delta/dP = (a_1 + 2 a_2 P) + P^2 (3 a_3 + 4 a_4 P)$.
     #[inline]
     pub fn slope(&self, p: f64) -> f64 {
-        self.a1 + p * (2.0 * self.a2 + p * (3.0 * self.a3 + p * 4.0 * self.a4))
+        let p2 = p * p;
+        (self.a1 + p * (2.0 * self.a2)) + p2 * (3.0 * self.a3 + p * (4.0 * self.a4))
     }
     /// Second derivative $\mathrm d^2\delta/\mathrm dP^2$.
     #[inline]
@@ -222,12 +225,16 @@ impl SkidInverse {
     #[inline]
     pub fn start(&self, delta: f64) -> f64 {
         let u = (delta * self.inv_step).clamp(0.0, INVERSE_INTERVALS as f64);
-        let i = (u as usize).min(INVERSE_INTERVALS - 1);
+        // Through i64, not usize: one conversion instruction without AVX-512, against a
+        // dozen for f64 to u64 (the same index: u is in [0, N] or NaN, which both map to 0).
+        let i = (u as i64).min(INVERSE_INTERVALS as i64 - 1) as usize;
         let t = u - i as f64;
         let [p0, m0] = self.nodes[i];
         let [p1, m1] = self.nodes[i + 1];
         let d = p1 - p0;
-        p0 + t * (m0 + t * ((3.0 * d - 2.0 * m0 - m1) + t * (m0 + m1 - 2.0 * d)))
+        // Estrin's form, as the polynomial's.
+        let (c2, c3) = (3.0 * d - 2.0 * m0 - m1, m0 + m1 - 2.0 * d);
+        (p0 + t * m0) + (t * t) * (c2 + t * c3)
     }
 
     /// Inverse $P(\delta)$ for $0 \le \delta \le \delta_{max}$, to 1e-12 relative (0 for
@@ -259,8 +266,9 @@ impl SkidInverse {
         None
     }
 
-    /// Traction force as [`SkidPolynomial::force`].
-    #[inline]
+    /// Traction force as [`SkidPolynomial::force`] (inlined into the tyre: a call there spills
+    /// a dozen live registers).
+    #[inline(always)]
     pub fn force(&self, kappa: f64, load: f64) -> f64 {
         let d = kappa.abs().min(self.poly.max_skid);
         kappa.signum() * self.invert(d) * (load * self.inv_load)
