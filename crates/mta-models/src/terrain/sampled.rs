@@ -2,7 +2,7 @@
 //! uniform grids (cubic interpolation).
 
 use super::error::positive;
-use super::segment::{HermiteCell, POINT_INTERVAL, cumulative, hermite_mean};
+use super::segment::{HermiteCell, POINT_INTERVAL, cumulative, hermite_mean, reciprocals};
 use super::{LongitudinalProfile, TerrainError};
 
 /// A profile known at strictly increasing distances $s_0 < s_1 < \dots$,
@@ -275,9 +275,10 @@ impl LongitudinalProfile for PeriodicSampledProfile {
         let inv = 1.0 / self.spacing;
         let ua = (a * inv).rem_euclid(self.h.len() as f64);
         let du = (b - a) * inv;
-        let (h, ha, hb) = hermite_mean(ua, du, &self.cumulative, self.cell_mean, |i| {
+        let (inv_len, inv_du) = reciprocals(b - a, self.spacing);
+        let (h, ha, hb) = hermite_mean(ua, du, inv_du, &self.cumulative, self.cell_mean, |i| {
             catmull_rom_cell(&self.h, i)
         });
-        (h, (hb - ha) / (b - a))
+        (h, (hb - ha) * inv_len)
     }
 }

@@ -112,10 +112,16 @@ pub(crate) struct CellPolynomial {
 
 impl CellPolynomial {
     /// The value $p(t)$ and the antiderivative $P(t) = \int_0^t p$, $t \in [0, 1]$.
+    ///
+    /// In Estrin's form, $p = (h_0 + t\\,m_0) + t^2 (c_2 + t\\,c_3)$ and
+    /// $P = t\\,[(h_0 + t\\,m_0/2) + t^2 (c_2/3 + t\\,c_3/4)]$: the halves are independent, so
+    /// the chain after $t$ is three multiply-adds deep for $P$ instead of Horner's five, on
+    /// the path from a wheel's position to its ground force.
     #[inline(always)]
     pub fn value_and_antiderivative(&self, t: f64) -> (f64, f64) {
-        let p = self.h0 + t * (self.m0 + t * (self.c2 + t * self.c3));
-        let big_p = t * (self.h0 + t * (self.half_m0 + t * (self.c2_third + t * self.c3_quarter)));
+        let t2 = t * t;
+        let p = (self.h0 + t * self.m0) + t2 * (self.c2 + t * self.c3);
+        let big_p = t * ((self.h0 + t * self.half_m0) + t2 * (self.c2_third + t * self.c3_quarter));
         (p, big_p)
     }
 }
@@ -139,19 +145,31 @@ pub(crate) fn cumulative(n: usize, cell: impl Fn(usize) -> HermiteCell) -> (Vec<
     (c, mean)
 }
 
+/// $1/(b - a)$ and $1/\Delta u = \Delta s/(b - a)$ for an interval of length `len` on cells
+/// of width `spacing`, from one division: a mean's two quotients (the antiderivative's
+/// difference over the cells, the end values' over the length) then cost a multiplication
+/// each, and the one division runs while the cells are fetched instead of after them.
+#[inline(always)]
+pub(crate) fn reciprocals(len: f64, spacing: f64) -> (f64, f64) {
+    let inv_len = 1.0 / len;
+    (inv_len, spacing * inv_len)
+}
+
 /// The mean of the piecewise Hermite function over $[u_a, u_a + \Delta u]$ (in cells),
-/// $u_a \ge 0$, and its values at both ends, from [`cumulative`]'s `cum` and `mean`.
+/// $u_a \ge 0$, `inv_du` = $1/\Delta u$, and its values at both ends, from [`cumulative`]'s
+/// `cum` and `mean`.
 #[inline(always)]
 pub(crate) fn hermite_mean(
     ua: f64,
     du: f64,
+    inv_du: f64,
     cum: &[f64],
     mean: f64,
     cell: impl Fn(usize) -> HermiteCell,
 ) -> (f64, f64, f64) {
     let a = hermite_antiderivative(ua, cum, mean, &cell);
     let b = hermite_antiderivative(ua + du, cum, mean, &cell);
-    mean_between(a, b, du, mean)
+    mean_between(a, b, inv_du, mean)
 }
 
 /// Value and detrended antiderivative $F(u) = \int_0^u p - u\\,\bar c$ of the piecewise
@@ -169,11 +187,16 @@ fn hermite_antiderivative(
     at.antiderivative(&cell(at.i).polynomial(), cum[at.i], cum[n], mean)
 }
 
-/// The mean over $\Delta u$ cells from the values and detrended antiderivatives `a`, `b` at
-/// its ends (mean cell integral `mean`), with those values.
+/// The mean over $\Delta u$ cells (`inv_du` = $1/\Delta u$) from the values and detrended
+/// antiderivatives `a`, `b` at its ends (mean cell integral `mean`), with those values.
 #[inline(always)]
-pub(crate) fn mean_between(a: (f64, f64), b: (f64, f64), du: f64, mean: f64) -> (f64, f64, f64) {
-    ((b.1 - a.1) / du + mean, a.0, b.0)
+pub(crate) fn mean_between(
+    a: (f64, f64),
+    b: (f64, f64),
+    inv_du: f64,
+    mean: f64,
+) -> (f64, f64, f64) {
+    ((b.1 - a.1) * inv_du + mean, a.0, b.0)
 }
 
 /// Where $u \ge 0$ falls on $n$ cells of unit width repeating beyond $n$ (a periodic table;
@@ -193,8 +216,13 @@ impl CellPosition {
         let nf = n as f64;
         // Inside the first period (always so for a stretch table) `floor(u / n)` is 0:
         // skipped, the division and the floor (a libm call without SSE4.1) with it.
-        let periods = if u < nf { 0.0 } else { (u / nf).floor() };
-        let r = u - periods * nf;
+        // The remainder is u itself there, not u - 0 n: two flops off the index's chain.
+        let (periods, r) = if u < nf {
+            (0.0, u)
+        } else {
+            let periods = (u / nf).floor();
+            (periods, u - periods * nf)
+        };
         // Through i64, not usize: converting between f64 and u64 takes a dozen instructions
         // without AVX-512, between f64 and i64 one (tables have at most 2^22 cells).
         let i = (r as i64).min(n as i64 - 1);

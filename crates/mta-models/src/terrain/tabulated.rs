@@ -3,7 +3,7 @@
 use super::error::{finite, positive};
 use super::segment::{
     CellPolynomial, CellPosition, HermiteCell, POINT_INTERVAL, cumulative, hermite_mean,
-    mean_between,
+    mean_between, reciprocals,
 };
 use super::{LongitudinalProfile, TerrainError};
 
@@ -277,10 +277,11 @@ impl<P: LongitudinalProfile> LongitudinalProfile for TabulatedProfile<P> {
         let Some((ua, du)) = self.grid.cells(a, b) else {
             return self.exact.interval_mean(a, b);
         };
-        let (h, ha, hb) = hermite_mean(ua, du, &self.cumulative, self.cell_mean, |i| {
+        let (inv_len, inv_du) = reciprocals(b - a, self.grid.spacing);
+        let (h, ha, hb) = hermite_mean(ua, du, inv_du, &self.cumulative, self.cell_mean, |i| {
             cell(&self.nodes, i)
         });
-        (h, (hb - ha) / (b - a))
+        (h, (hb - ha) * inv_len)
     }
 }
 
@@ -343,11 +344,11 @@ impl TablePair {
             return None;
         }
         let (ua, du) = self.grid.cells(a, b)?;
+        let (inv_len, inv_du) = reciprocals(b - a, self.grid.spacing);
         let (fa, fb) = (self.antiderivatives(ua), self.antiderivatives(ua + du));
         let [(hl, hal, hbl), (hr, har, hbr)] =
-            [0, 1].map(|k| mean_between(fa[k], fb[k], du, self.cell_mean[k]));
-        let len = b - a;
-        Some([(hl, (hbl - hal) / len), (hr, (hbr - har) / len)])
+            [0, 1].map(|k| mean_between(fa[k], fb[k], inv_du, self.cell_mean[k]));
+        Some([(hl, (hbl - hal) * inv_len), (hr, (hbr - har) * inv_len)])
     }
 
     /// Both tables' values and detrended antiderivatives at $u$ cells.
