@@ -96,6 +96,7 @@
 
 pub mod assembly;
 pub mod drive;
+mod math;
 pub mod modes;
 pub mod output;
 pub mod params;

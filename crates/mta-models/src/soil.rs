@@ -18,6 +18,7 @@ use std::sync::Arc;
 use appell::constraint::{UnknownReference, resolve_body};
 use appell::{BodyId, ForceElement, ForceFault, Model, Vec3, Workspace};
 
+use crate::math::tanh;
 use crate::terrain::HeightField;
 
 /// Parameters of the soil reaction on the openers.
@@ -48,6 +49,30 @@ pub struct OpenerSoil {
     points: Vec<Vec3>,
     params: SoilParams,
     terrain: Arc<dyn HeightField>,
+    /// Per opener: the stiffness and damping shares $k_s/N$, $c_s/N$, the draft per metre of
+    /// depth $P_{x0}/(N d_0)$, and $1/v_s$ (formed once: no division per opener).
+    coefficients: Coefficients,
+}
+
+/// [`SoilParams`] shared among the opener points, with the reciprocals the forces need.
+#[derive(Clone, Copy, Debug)]
+struct Coefficients {
+    stiffness: f64,
+    damping: f64,
+    draft_per_depth: f64,
+    inv_draft_speed: f64,
+}
+
+impl Coefficients {
+    fn new(p: &SoilParams, points: usize) -> Self {
+        let share = 1.0 / points as f64;
+        Self {
+            stiffness: share * p.stiffness,
+            damping: share * p.damping,
+            draft_per_depth: share * p.draft / p.depth,
+            inv_draft_speed: 1.0 / p.draft_speed,
+        }
+    }
 }
 
 /// Depth and forces at one opener point.
@@ -75,6 +100,7 @@ impl OpenerSoil {
             name: name.into(),
             body: body.into(),
             body_id: None,
+            coefficients: Coefficients::new(&params, points.len()),
             points,
             params,
             terrain,
@@ -91,14 +117,16 @@ impl OpenerSoil {
     /// The body's horizontal forward unit vector, shared by its openers.
     fn heading(&self, ws: &Workspace) -> Vec3 {
         let fwd = ws.pose(self.body_id.expect("bound")).rotation.column(0);
-        Vec3::new(fwd.x, fwd.y, 0.0) * (1.0 / (fwd.x * fwd.x + fwd.y * fwd.y).sqrt())
+        // Two quotients by the length (side by side) rather than a reciprocal and products.
+        let len = (fwd.x * fwd.x + fwd.y * fwd.y).sqrt();
+        Vec3::new(fwd.x / len, fwd.y / len, 0.0)
     }
 
-    /// The state and world position of opener `k`, the body's heading `fwd_h`.
-    #[inline]
+    /// The state and world position of opener `k`, the body's heading `fwd_h` (inlined into
+    /// [`apply`](ForceElement::apply)'s loop).
+    #[inline(always)]
     fn opener_at(&self, ws: &Workspace, fwd_h: &Vec3, k: usize) -> (OpenerState, Vec3) {
         let b = self.body_id.expect("bound");
-        let share = 1.0 / self.points.len() as f64;
         let o = ws.pose(b).act_point(&self.points[k]);
         // Surface averaged continuously over the opener's footprint along its travel.
         let (h, _) =
@@ -114,13 +142,13 @@ impl OpenerSoil {
             return (out, o);
         }
         let v = ws.point_velocity(b, &o);
-        let p = &self.params;
+        let c = &self.coefficients;
         // The damper resists the opener's own motion through the soil, which is at rest: its
         // vertical velocity, not the depth rate (that would add c_s v_x dh/dx, the surface
         // passing under the opener, and push the ground's short waves into the frame).
-        let fz = (share * (p.stiffness * depth - p.damping * v.z)).max(0.0);
+        let fz = (c.stiffness * depth - c.damping * v.z).max(0.0);
         let vx = v.dot(fwd_h);
-        let fx = -share * p.draft * depth / p.depth * tanh(vx / p.draft_speed);
+        let fx = -c.draft_per_depth * depth * tanh(vx * c.inv_draft_speed);
         (OpenerState { depth, fz, fx }, o)
     }
     /// Number of opener points.
@@ -152,6 +180,10 @@ impl ForceElement for OpenerSoil {
     ) -> Result<(), ForceFault> {
         let b = self.body_id.expect("bound");
         let fwd = self.heading(ws);
+        // The openers' forces summed into one wrench about the body origin: two updates of the
+        // body's external force instead of one per opener.
+        let origin = ws.pose(b).translation;
+        let (mut force, mut moment, mut working) = (Vec3::zeros(), Vec3::zeros(), false);
         for k in 0..self.points.len() {
             let (s, o) = self.opener_at(ws, &fwd, k);
             if s.depth > 0.0 {
@@ -159,46 +191,15 @@ impl ForceElement for OpenerSoil {
                 if !f.iter().all(|x| x.is_finite()) {
                     return Err(ForceFault::NonFinite { value: f.norm() });
                 }
-                ws.apply_force(b, &o, &f);
+                force += f;
+                moment += (o - origin).cross(&f);
+                working = true;
             }
+        }
+        if working {
+            ws.apply_force(b, &origin, &force);
+            ws.apply_torque(b, &moment);
         }
         Ok(())
-    }
-}
-
-/// $\tanh x$ as [`f64::tanh`] to within an ulp or two, cheaper where the draft works: for
-/// $|x| \ge 1$ as $1 - 2/(e^{2|x|} + 1)$ (glibc's formula, with one `exp` instead of `expm1`),
-/// and exactly $\pm 1$ beyond 19.1, where $2/(e^{2|x|} + 1)$ is below half an ulp of 1 (at
-/// 2.8 m/s the argument is 14).
-fn tanh(x: f64) -> f64 {
-    let a = x.abs();
-    if a > 19.1 {
-        1f64.copysign(x)
-    } else if a >= 1.0 {
-        (1.0 - 2.0 / ((2.0 * a).exp() + 1.0)).copysign(x)
-    } else {
-        x.tanh()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::tanh;
-
-    #[test]
-    fn tanh_matches_the_library_to_rounding() {
-        let mut worst = 0.0f64;
-        for j in -30_000..=30_000 {
-            let x = j as f64 * 1e-3 + 1.234e-5;
-            let (mine, std) = (tanh(x), x.tanh());
-            if x.abs() > 19.1 {
-                assert_eq!(mine, std, "{x}");
-            }
-            worst = worst.max(((mine - std) / std).abs());
-        }
-        assert!(worst <= 4.0 * f64::EPSILON, "{worst:e}");
-        assert!(tanh(f64::NAN).is_nan());
-        assert_eq!(tanh(f64::INFINITY), 1.0);
-        assert_eq!(tanh(f64::NEG_INFINITY), -1.0);
     }
 }

@@ -12,6 +12,8 @@
 //! `Translational.Components.RollingResistance` regularises below $v_0 = 0.1$ m/s. At working
 //! speed the two agree exactly: $\tanh(2.8 / 0.1) = 1$ in double precision.
 
+use crate::math::tanh;
+
 /// Rolling-resistance models.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
@@ -65,10 +67,10 @@ impl RollingResistance {
         if fz <= 0.0 {
             return 0.0;
         }
-        let direction = (v / v_eps).tanh();
+        let direction = tanh(v / v_eps);
         match *self {
             Self::Constant { mu } => -mu * fz * direction,
-            Self::Smooth { mu0, v_max } => -mu0 * (v / v_max).tanh() * fz,
+            Self::Smooth { mu0, v_max } => -mu0 * tanh(v / v_max) * fz,
             Self::Pressure {
                 pressure,
                 nominal_pressure,
