@@ -183,7 +183,7 @@ fn hermite_antiderivative(
     cell: &impl Fn(usize) -> HermiteCell,
 ) -> (f64, f64) {
     let n = cum.len() - 1;
-    let at = CellPosition::of(u, n);
+    let at = CellPosition::of(u, n, n as f64);
     at.antiderivative(&cell(at.i).polynomial(), cum[at.i], cum[n], mean)
 }
 
@@ -210,10 +210,9 @@ pub(crate) struct CellPosition {
 }
 
 impl CellPosition {
-    /// The position of `u` on `n` cells.
+    /// The position of `u` on `n` cells (`nf`: `n` as a float, which the caller may keep).
     #[inline(always)]
-    pub fn of(u: f64, n: usize) -> Self {
-        let nf = n as f64;
+    pub fn of(u: f64, n: usize, nf: f64) -> Self {
         // Inside the first period (always so for a stretch table) `floor(u / n)` is 0:
         // skipped, the division and the floor (a libm call without SSE4.1) with it.
         // The remainder is u itself there, not u - 0 n: two flops off the index's chain.

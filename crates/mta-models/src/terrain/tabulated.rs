@@ -57,6 +57,9 @@ struct Grid {
     inv_spacing: f64,
     /// Number of intervals (one node more).
     segments: usize,
+    /// The same as a float (converting a usize takes half a dozen instructions without
+    /// AVX-512; formed once rather than at every lookup).
+    cells: f64,
     periodic: bool,
 }
 
@@ -65,7 +68,7 @@ impl Grid {
     /// NaN).
     #[inline(always)]
     fn locate(&self, s: f64) -> Option<(usize, f64)> {
-        let n = self.segments as f64;
+        let n = self.cells;
         let mut u = (s - self.start) * self.inv_spacing;
         if self.periodic {
             u = u.rem_euclid(n);
@@ -83,7 +86,7 @@ impl Grid {
     /// period; `None` when it reaches outside a non-periodic table.
     #[inline(always)]
     fn cells(&self, a: f64, b: f64) -> Option<(f64, f64)> {
-        let n = self.segments as f64;
+        let n = self.cells;
         let mut ua = (a - self.start) * self.inv_spacing;
         let du = (b - a) * self.inv_spacing;
         if self.periodic {
@@ -154,6 +157,7 @@ impl<P: LongitudinalProfile> TabulatedProfile<P> {
                 spacing,
                 inv_spacing: 1.0 / spacing,
                 segments,
+                cells: segments as f64,
                 periodic,
             },
             nodes,
@@ -354,7 +358,7 @@ impl TablePair {
     /// Both tables' values and detrended antiderivatives at $u$ cells.
     #[inline(always)]
     fn antiderivatives(&self, u: f64) -> [(f64, f64); 2] {
-        let at = CellPosition::of(u, self.grid.segments);
+        let at = CellPosition::of(u, self.grid.segments, self.grid.cells);
         let c = &self.cells[at.i];
         [self.antiderivative(at, c, 0), self.antiderivative(at, c, 1)]
     }
