@@ -477,9 +477,10 @@ impl Reduced {
             add_combination(x, m1 - i - 1, |t| {
                 (&tail[t * st + m1..t * st + st], -u[i + 1 + t])
             });
-            let d = u[i];
+            // One division: the row is short and the divisions were on the critical path.
+            let r = 1.0 / u[i];
             for xi in x.iter_mut() {
-                *xi /= d;
+                *xi *= r;
             }
         }
         let nu = self.gmat.nrows();

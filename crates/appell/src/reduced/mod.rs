@@ -95,27 +95,29 @@ fn max_abs(x: &[f64]) -> f64 {
 }
 
 /// `x[i] += c_0 v_0[i] + c_1 v_1[i] + ...` for the `n` terms `term(t)` = $(v_t, c_t)$, added
-/// in turn: four entries of `x` at a time stay in registers while the terms stream by
-/// (one pass over `x` instead of one per term). Terms with $c_t = 0$ are skipped ($G$ and
-/// the factors of $A_d$ are sparse), which changes at most the sign of a zero.
+/// in turn: eight entries of `x` at a time stay in registers while the terms stream by (one
+/// pass over `x` instead of one per term, and no chain of stores and reloads through memory).
+/// Terms with $c_t = 0$ are skipped ($G$ and the factors of $A_d$ are sparse), which changes
+/// at most the sign of a zero.
 #[inline]
 fn add_combination<'a>(x: &mut [f64], n: usize, term: impl Fn(usize) -> (&'a [f64], f64)) {
-    let mut blocks = x.chunks_exact_mut(4);
+    const W: usize = 8;
+    let mut blocks = x.chunks_exact_mut(W);
     let mut i0 = 0;
     for blk in &mut blocks {
-        let mut acc = [blk[0], blk[1], blk[2], blk[3]];
+        let mut acc = [0.0; W];
+        acc.copy_from_slice(blk);
         for t in 0..n {
             let (v, c) = term(t);
             if c == 0.0 {
                 continue;
             }
-            let v = &v[i0..i0 + 4];
-            for (a, vi) in acc.iter_mut().zip(v) {
+            for (a, vi) in acc.iter_mut().zip(&v[i0..i0 + W]) {
                 *a += vi * c;
             }
         }
         blk.copy_from_slice(&acc);
-        i0 += 4;
+        i0 += W;
     }
     for (l, xi) in blocks.into_remainder().iter_mut().enumerate() {
         let mut s = *xi;
