@@ -13,7 +13,7 @@ use crate::error::{DynamicsError, check_input};
 use crate::joint::JointKind;
 use crate::model::Model;
 use crate::spatial::{
-    Mat3, Motion, SpatialInertia, Transform, Vec3, axis_angle_sc, rot_zyx, rotate_symmetric,
+    Mat3, Motion, SpatialInertia, Transform, Vec3, axis_angle_sc, rot_zyx_sc, rotate_symmetric,
 };
 use crate::workspace::Workspace;
 
@@ -49,17 +49,27 @@ pub fn update_kinematics(
 #[inline]
 fn turn_columns(r: &Mat3, a: usize, s: f64, c: f64) -> Mat3 {
     // For axis a with cyclic successors (b, d): col_b' = c col_b + s col_d,
-    // col_d' = c col_d - s col_b.
-    let (b, d) = match a {
-        0 => (1, 2),
-        1 => (2, 0),
-        _ => (0, 1),
+    // col_d' = c col_d - s col_b. One arm per axis, with fixed column indices: a copy of `r`
+    // with two columns overwritten at run-time indices went through memory, and its wide
+    // loads straddled the narrower stores that had just written `r` (a store-forwarding
+    // stall, which a libm call in front of it used to hide).
+    let turn = |u: Vec3, w: Vec3| (u * c + w * s, w * c - u * s);
+    let (x, y, z) = (r.column(0).into(), r.column(1).into(), r.column(2).into());
+    let cols = match a {
+        0 => {
+            let (y, z) = turn(y, z);
+            [x, y, z]
+        }
+        1 => {
+            let (z, x) = turn(z, x);
+            [x, y, z]
+        }
+        _ => {
+            let (x, y) = turn(x, y);
+            [x, y, z]
+        }
     };
-    let (cb, cd) = (r.column(b), r.column(d));
-    let mut out = *r;
-    out.set_column(b, &(cb * c + cd * s));
-    out.set_column(d, &(cd * c - cb * s));
-    out
+    Mat3::from_columns(&cols)
 }
 
 /// Stores `c` as Jacobian column `k` (angular rows first).
@@ -78,6 +88,20 @@ pub(crate) fn column(jac: &[f64], k: usize) -> Motion {
 }
 
 fn positions_pass(model: &Model, ws: &mut Workspace, q: &[f64]) {
+    // Every joint angle's sine and cosine in one batch.
+    let n = model.plan.angles.len();
+    for (a, &k) in ws.angles[..n].iter_mut().zip(&model.plan.angles) {
+        *a = q[k];
+    }
+    crate::trig::sin_cos(&ws.angles[..n], &mut ws.sines[..n], &mut ws.cosines[..n]);
+    let (sines, cosines) = (&ws.sines[..n], &ws.cosines[..n]);
+    // The sines and cosines of the three Cardan angles from batch index `a` on.
+    let cardan = |a: usize| {
+        rot_zyx_sc(
+            [sines[a], sines[a + 1], sines[a + 2]],
+            [cosines[a], cosines[a + 1], cosines[a + 2]],
+        )
+    };
     let jac = ws.jac.as_mut_slice();
     for (i, b) in model.bodies.iter().enumerate() {
         let plan = model.plan.bodies[i];
@@ -101,7 +125,7 @@ fn positions_pass(model: &Model, ws: &mut Workspace, q: &[f64]) {
         // gives (w, (t - origin) × w).
         let pose = match j.kind {
             JointKind::Revolute { axis } => {
-                let (sn, cs) = qj[0].sin_cos();
+                let (sn, cs) = (sines[plan.angle], cosines[plan.angle]);
                 let (r, w) = match plan.coordinate_axis {
                     Some((a, neg)) => {
                         let (s, w) = if neg {
@@ -129,7 +153,7 @@ fn positions_pass(model: &Model, ws: &mut Workspace, q: &[f64]) {
                 Transform::new(rp, t)
             }
             JointKind::Spherical => {
-                let r = rp * rot_zyx(qj[0], qj[1], qj[2]);
+                let r = rp * cardan(plan.angle);
                 if i == 0 {
                     ws.origin = tp;
                 }
@@ -141,7 +165,7 @@ fn positions_pass(model: &Model, ws: &mut Workspace, q: &[f64]) {
                 Transform::new(r, tp)
             }
             JointKind::Free => {
-                let (rj, p) = (rot_zyx(qj[3], qj[4], qj[5]), Vec3::new(qj[0], qj[1], qj[2]));
+                let (rj, p) = (cardan(plan.angle), Vec3::new(qj[0], qj[1], qj[2]));
                 // A floating base placed without rotation: the joint frame is the world's.
                 let (r, t) = if b.parent.is_none() && plan.plain_placement {
                     (rj, p + tp)
@@ -367,6 +391,10 @@ mod tests {
             model.plan.bodies[3].massless
                 && model.plan.bodies[2].coordinate_axis == Some((1, true))
         );
+        // The batch of angles: the base's Cardan angles, four revolutes, the spherical
+        // joint's angles and the last free joint's; not the displacement nor positions.
+        let angles: Vec<usize> = (3..13).chain(17..20).collect();
+        assert_eq!(model.plan.angles, angles);
         let q: Vec<f64> = (0..model.nq())
             .map(|i| 0.3 * (i as f64 + 1.0).sin())
             .collect();

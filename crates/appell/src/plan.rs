@@ -1,6 +1,7 @@
 //! Evaluation choices derived from a model once, when it is built: which short paths the
 //! kinematics takes for each body (coordinate-axis revolutes, massless bodies, diagonal
-//! inertias, ...) and, for every velocity column, the ancestor columns CRBA visits, grouped by
+//! inertias, ...), which coordinates are angles (their sines and cosines are evaluated in one
+//! batch) and, for every velocity column, the ancestor columns CRBA visits, grouped by
 //! the shape of their Jacobian columns. Kept in the [`Model`], so that a workspace serves every
 //! model of its sizes.
 
@@ -26,10 +27,13 @@ pub(crate) struct BodyPlan {
     pub diagonal_inertia: bool,
     /// The centre of mass is the body-frame origin (a wheel's).
     pub com_at_origin: bool,
+    /// Index into [`Plan::angles`] of the joint's first angle (its only one for a revolute,
+    /// α of the Cardan angles α, β, γ otherwise); meaningless for joints without angles.
+    pub angle: usize,
 }
 
 impl BodyPlan {
-    fn of(b: &crate::model::Body) -> Self {
+    fn of(b: &crate::model::Body, angle: usize) -> Self {
         let coordinate_axis = match b.joint.kind {
             JointKind::Revolute { axis } => (0..3).find_map(|a| {
                 let e = Vec3::ith(a, 1.0);
@@ -46,6 +50,7 @@ impl BodyPlan {
             massless: b.inertia.mass == 0.0 && j.iter().all(|&x| x == 0.0),
             diagonal_inertia: j == &Mat3::from_diagonal(&j.diagonal()),
             com_at_origin: b.inertia.com == Vec3::zeros(),
+            angle,
         }
     }
 }
@@ -94,6 +99,10 @@ impl Shape {
 pub(crate) struct Plan {
     /// One per body, in body order.
     pub bodies: Vec<BodyPlan>,
+    /// The coordinates that are angles, joint by joint in body order: a revolute joint's
+    /// angle, the Cardan angles of a spherical joint ($q_{0..3}$) and of a free joint
+    /// ($q_{3..6}$); not displacements or the free joint's position. Indices into $q$.
+    pub angles: Vec<usize>,
     /// For velocity column $k$, the columns $l < k$ that move body $i(k)$ (its own joint's
     /// earlier columns and those of its ancestors), i.e. the non-zero entries left of the
     /// diagonal in row $k$ of $M$: `ancestors[starts[k][s]..starts[k][s + 1]]` for the
@@ -133,8 +142,24 @@ impl Plan {
             ancestors.extend_from_slice(&cols);
             starts.push(st);
         }
+        let mut angles = Vec::new();
+        let bodies = model
+            .bodies
+            .iter()
+            .map(|b| {
+                let (first, j) = (angles.len(), &b.joint);
+                match j.kind {
+                    JointKind::Revolute { .. } => angles.push(j.q_index),
+                    JointKind::Spherical => angles.extend(j.q_index..j.q_index + 3),
+                    JointKind::Free => angles.extend(j.q_index + 3..j.q_index + 6),
+                    JointKind::Fixed | JointKind::Prismatic { .. } => {}
+                }
+                BodyPlan::of(b, first)
+            })
+            .collect();
         Self {
-            bodies: model.bodies.iter().map(BodyPlan::of).collect(),
+            bodies,
+            angles,
             ancestors,
             starts,
             shapes: (0..model.nu()).map(|k| Shape::of(model, k)).collect(),

@@ -71,6 +71,13 @@ pub fn rot_zyx(alpha: f64, beta: f64, gamma: f64) -> Mat3 {
     let (sa, ca) = alpha.sin_cos();
     let (sb, cb) = beta.sin_cos();
     let (sg, cg) = gamma.sin_cos();
+    rot_zyx_sc([sa, sb, sg], [ca, cb, cg])
+}
+
+/// [`rot_zyx`] from the sines `s` and cosines `c` of $(\alpha, \beta, \gamma)$.
+#[inline]
+pub(crate) fn rot_zyx_sc(s: [f64; 3], c: [f64; 3]) -> Mat3 {
+    let ([sa, sb, sg], [ca, cb, cg]) = (s, c);
     Mat3::new(
         cg * cb,
         cg * sb * sa - sg * ca,

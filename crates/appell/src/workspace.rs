@@ -40,6 +40,11 @@ pub struct Workspace {
     pub(crate) a0_c: Vec<Vec3>,
     pub(crate) eps0: Vec<Vec3>,
     pub(crate) red: crate::reduced::Reduced,
+    /// The positions pass's joint angles and their sines and cosines; `nq` long, which
+    /// bounds the number of angles of every model of these sizes.
+    pub(crate) angles: Vec<f64>,
+    pub(crate) sines: Vec<f64>,
+    pub(crate) cosines: Vec<f64>,
 }
 
 impl Workspace {
@@ -76,6 +81,9 @@ impl Workspace {
             a0_c: vec![Vec3::zeros(); nb],
             eps0: vec![Vec3::zeros(); nb],
             red: crate::reduced::Reduced::new(model),
+            angles: vec![0.0; model.nq()],
+            sines: vec![0.0; model.nq()],
+            cosines: vec![0.0; model.nq()],
         }
     }
 
