@@ -147,7 +147,8 @@ fn lane(x: f64) -> (f64, f64) {
     let k = t - ROUND;
     // x - k P1 is exact (k P1 is, and the difference needs no more bits than x); the
     // exact k P2 and k P3 are subtracted with their rounding errors kept, which with k P4
-    // form the tail, far below |mid| (at most ulp(mid) + 2^-83, and |mid| > 2^-61).
+    // form the tail, far below |mid| (at most ulp(mid) + 2^-83, and |mid| > 2^-61; zero
+    // for k = 0).
     let (hi, lo) = two_sum(x - k * P1, -(k * P2));
     let (mid, lo2) = two_sum(hi, -(k * P3));
     // (Written as a negation so that x = -0 keeps its sign through the sum: -0 + -0.)
