@@ -236,11 +236,13 @@ impl Workspace {
     /// Applies a force `force` (world axes, N) at the world point `point` of `body`; it acts
     /// in every dynamics call until [`clear_external_forces`](Self::clear_external_forces).
     /// Call after the kinematics of the configuration it is meant for.
+    #[inline]
     pub fn apply_force(&mut self, body: BodyId, point: &Vec3, force: &Vec3) {
         let r = point - self.pose[body.0].translation;
         self.ext[body.0] += Force::new(r.cross(force), *force);
     }
     /// Applies a pure torque (world axes, N m) to `body`.
+    #[inline]
     pub fn apply_torque(&mut self, body: BodyId, torque: &Vec3) {
         self.ext[body.0].angular += torque;
     }
