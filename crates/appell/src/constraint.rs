@@ -341,8 +341,12 @@ impl RollingContact {
         let c = pose.act_point(&self.centre);
         let a = pose.rotation * self.axis;
         let n = self.plane.normal;
-        let d = -(n - a * n.dot(&a)).normalize();
-        let e1 = a.cross(&n).normalize();
+        // n's part across the axis and a × n (that part turned by 90° about the unit axis)
+        // have the same length: one square root and one reciprocal for both.
+        let p = n - a * n.dot(&a);
+        let inv = 1.0 / p.norm();
+        let d = p * -inv;
+        let e1 = a.cross(&n) * inv;
         let e2 = n.cross(&e1);
         (body, c, a, d * self.radius, e1, e2)
     }
@@ -403,15 +407,17 @@ impl Constraint for RollingContact {
         let eps0 = ws.acc0[body.0].angular;
         // Time derivatives of the geometry: the axis turns with the wheel, the plane is fixed.
         let adot = w.cross(&a);
+        // d = -p/|p| and e1 = x/|x| with |x| = |p| (see `geometry`): d/dt (y/|y|) =
+        // (ẏ - y (y·ẏ)/|y|²)/|y|.
         let p = n - a * n.dot(&a);
-        let pn = p.norm();
+        let inv = 1.0 / p.norm();
+        let inv2 = inv * inv;
         let pdot = -(adot * n.dot(&a) + a * n.dot(&adot));
-        let ddot = -(pdot - p * (p.dot(&pdot) / (pn * pn))) / pn;
+        let ddot = (p * (p.dot(&pdot) * inv2) - pdot) * inv;
         let rddot = ddot * self.radius;
         let x = a.cross(&n);
-        let xn = x.norm();
         let xdot = adot.cross(&n);
-        let e1dot = (xdot - x * (x.dot(&xdot) / (xn * xn))) / xn;
+        let e1dot = (xdot - x * (x.dot(&xdot) * inv2)) * inv;
         let e2dot = n.cross(&e1dot);
         // Row 1: e1·v_C + k e1·(ω × r d) = 0.
         let spin_acc0 = eps0.cross(&rd) + w.cross(&rddot);
