@@ -187,8 +187,35 @@ fn kkt_udot(
         rhs[i] = tau[i] - h[i];
     }
     rhs.rows_mut(nu, m).copy_from(gamma);
-    let x = k.full_piv_lu().solve(&rhs).expect("KKT system regular");
+    // The multipliers can be ~1e11 (stiff constraint combinations of the random trees), and a
+    // plain LU solve is then good to ~1e-10 of |λ| in u̇ too: for the regression draw
+    // (4, 16491028468201106357) it was off by 7e-3 where the reduced equations are within 5e-7.
+    // Two steps of iterative refinement with the residual in double-double make the reference
+    // the exact solution of the f64 data to working precision.
+    let lu = k.clone().full_piv_lu();
+    let mut x = lu.solve(&rhs).expect("KKT system regular");
+    for _ in 0..2 {
+        let r = residual_dd(&k, &x, &rhs);
+        x += lu.solve(&r).expect("KKT system regular");
+    }
     x.rows(0, nu).into_owned()
+}
+
+/// $b - K x$ with every product and sum carried in double-double (Knuth's two-sum, the
+/// two-product by a fused multiply-add), rounded once at the end.
+fn residual_dd(k: &DMatrix<f64>, x: &DVector<f64>, b: &DVector<f64>) -> DVector<f64> {
+    DVector::from_fn(b.len(), |i, _| {
+        let (mut hi, mut lo) = (b[i], 0.0f64);
+        for j in 0..x.len() {
+            let p = -k[(i, j)] * x[j];
+            let p_err = (-k[(i, j)]).mul_add(x[j], -p);
+            let s = hi + p;
+            let t = s - hi;
+            lo += ((hi - (s - t)) + (p - t)) + p_err;
+            hi = s;
+        }
+        hi + lo
+    })
 }
 
 /// Central difference of $r(t) = A(q(t), t)\,u(t) - b(q(t), t)$ along the motion
