@@ -17,7 +17,8 @@
 //! the target of 0.2 s, with the run's evaluation count. Run with
 //! `RUSTFLAGS="-C target-cpu=native" CARGO_TARGET_DIR=target/native cargo bench --bench assembly`.
 //! With `MTA_BENCH_PROFILE=N` in the environment the binary only evaluates the right-hand
-//! side N times (for a profiler such as callgrind).
+//! side N times (for a profiler such as callgrind); built with `--features section-timing` it
+//! then prints the time per phase of `reduced_dynamics` ([`appell::timing`]).
 
 use std::hint::black_box;
 use std::ops::ControlFlow;
@@ -195,6 +196,29 @@ fn criterion_benches(c: &mut Criterion, full: &Case, tractor: &Case) {
 }
 
 /// Minimum wall time of `f` over repetitions filling about `budget`.
+/// With the feature `section-timing`: ns per rhs in each phase of `reduced_dynamics`, the
+/// minimum over 40 batches of `n / 40` evaluations (robust on a shared machine).
+fn print_phases(case: &Case, ws: &mut Workspace, n: usize) {
+    use appell::timing::{Phase, reset, totals};
+    let per = (n / 40).max(1);
+    let mut best = [f64::INFINITY; Phase::COUNT];
+    for _ in 0..40 {
+        reset();
+        for _ in 0..per {
+            black_box(eval(case, ws));
+        }
+        for (b, t) in best.iter_mut().zip(totals()) {
+            *b = b.min(t as f64 / per as f64);
+        }
+    }
+    let sum: f64 = best.iter().sum();
+    println!("| phase of reduced_dynamics | ns per rhs | share |\n|---|---|---|");
+    for (p, b) in Phase::ALL.iter().zip(best) {
+        println!("| {} | {b:.0} | {:.1} % |", p.name(), 100.0 * b / sum);
+    }
+    println!("| sum (each phase adds one clock read) | {sum:.0} | |");
+}
+
 fn min_time(budget: Duration, mut f: impl FnMut()) -> f64 {
     let start = Instant::now();
     f();
@@ -281,6 +305,9 @@ fn main() {
         let mut ws = prepared(&full);
         for _ in 0..n {
             black_box(eval(&full, &mut ws));
+        }
+        if cfg!(feature = "section-timing") {
+            print_phases(&full, &mut ws, n);
         }
         return;
     }

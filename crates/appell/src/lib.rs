@@ -163,6 +163,7 @@ pub mod simulation;
 pub mod spatial;
 pub mod state;
 pub mod structural;
+pub mod timing;
 mod trig;
 #[cfg(feature = "urdf")]
 pub mod urdf;

@@ -26,6 +26,7 @@ use crate::dynamics::{bias_current, cholesky_factor, cholesky_solve_packed, crba
 use crate::error::{DynamicsError, check_input};
 use crate::kinematics::{update_positions, update_velocities};
 use crate::model::Model;
+use crate::timing::{Clock, Phase};
 use crate::workspace::Workspace;
 
 /// Below this ratio of the current partition's smallest pivot to the best available one,
@@ -211,11 +212,14 @@ pub fn velocities_from_pseudo(
     v: &[f64],
 ) -> Result<(), DynamicsError> {
     check_input("v", v, model.nv())?;
+    let mut clock = Clock::start();
     if ws.red.chosen {
         update_positions(model, ws, q)?;
+        clock.lap(Phase::Positions);
         if ws.red.m > 0 {
             fill_constraints(model, ws, t);
         }
+        clock.lap(Phase::ConstraintRows);
     } else {
         choose_partition(model, ws, t, q)?;
     }
@@ -225,12 +229,14 @@ pub fn velocities_from_pseudo(
         return Ok(());
     }
     red.quality = red.factor().ok_or(DynamicsError::SingularPartition)?;
+    clock.lap(Phase::Factor);
     red.form_g();
     // u = g + G v by columns of G; the independent entries are v exactly.
     combine_columns(red.u.as_mut_slice(), red.gvec.as_slice(), &red.gmat, v);
     for (&col, &vj) in red.indep.iter().zip(v) {
         red.u[col] = vj;
     }
+    clock.lap(Phase::PseudoVelocities);
     Ok(())
 }
 
@@ -269,7 +275,9 @@ fn reduced_with_u(
     u: &[f64],
     tau: Option<&[f64]>,
 ) -> Result<(), DynamicsError> {
+    let mut clock = Clock::start();
     update_velocities(model, ws, u)?;
+    clock.lap(Phase::Velocities);
     let m = ws.red.m;
     if m > 0 {
         let mut gamma = std::mem::replace(&mut ws.red.gamma, DVector::zeros(0));
@@ -285,6 +293,7 @@ fn reduced_with_u(
         red.form_w(y.as_mut_slice());
         red.tmp = y;
     }
+    clock.lap(Phase::Gamma);
     // Applied loads.
     ws.clear_external_forces();
     let mut tau_all = std::mem::replace(&mut ws.red.tau, DVector::zeros(0));
@@ -301,6 +310,7 @@ fn reduced_with_u(
             });
         }
     }
+    clock.lap(Phase::ForceElements);
     if let Some(value) = first_non_finite(tau_all.as_slice(), &ws.ext) {
         ws.red.tau = tau_all;
         let element = model
@@ -312,8 +322,11 @@ fn reduced_with_u(
             fault: crate::force::ForceFault::NonFinite { value },
         });
     }
+    clock.lap(Phase::FiniteCheck);
     crba(model, ws);
+    clock.lap(Phase::MassMatrix);
     bias_current(model, ws);
+    clock.lap(Phase::Bias);
     let red = &mut ws.red;
     // tmp = tau - h - M w
     for k in 0..tau_all.len() {
@@ -336,7 +349,9 @@ fn reduced_with_u(
     add_combination(red.tmp.as_mut_slice(), dep.len(), |r| {
         (&ms[dep[r] * nu..dep[r] * nu + nu], -w[dep[r]])
     });
+    clock.lap(Phase::Load);
     project(&ws.mass, red);
+    clock.lap(Phase::Projection);
     red.vdot.copy_from(&red.fred);
     // Factor the reduced mass matrix in the leading nv * nv of `chol` (mred stays readable).
     let nv = red.mred.nrows();
@@ -344,6 +359,7 @@ fn reduced_with_u(
     fac.copy_from_slice(red.mred.as_slice());
     cholesky_factor(fac, nv).ok_or(DynamicsError::ReducedMassNotPositiveDefinite)?;
     cholesky_solve_packed(fac, nv, red.vdot.as_mut_slice());
+    clock.lap(Phase::Solve);
     // udot = w + G vdot; w is zero on the independent velocities, their entries are vdot.
     combine_columns(
         red.udot.as_mut_slice(),
@@ -354,6 +370,7 @@ fn reduced_with_u(
     for (&col, &x) in red.indep.iter().zip(red.vdot.iter()) {
         red.udot[col] = x;
     }
+    clock.lap(Phase::JointAccelerations);
     Ok(())
 }
 
