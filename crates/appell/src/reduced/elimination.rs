@@ -461,7 +461,8 @@ impl Reduced {
             for (u, yk) in row[i + 1..].iter().zip(&y[i + 1..m1]) {
                 s -= u * yk;
             }
-            y[i] = s / row[i];
+            // The reciprocal depends on the factors alone: no division on the chain.
+            y[i] = s * (1.0 / row[i]);
         }
     }
 
