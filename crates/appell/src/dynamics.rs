@@ -60,12 +60,15 @@ fn jac_col(ws: &Workspace, k: usize) -> Motion {
 /// Output: [`Workspace::mass_matrix`] (full symmetric). Allocation-free.
 pub fn crba<'w>(model: &Model, ws: &'w mut Workspace) -> &'w nalgebra::DMatrix<f64> {
     let nb = model.n_bodies();
-    ws.composite[..nb].copy_from_slice(&ws.inertia_w[..nb]);
+    // Gathered from the children (children after parents in body order): each composite
+    // is stored once, whole, and read back whole (a bulk copy and += through memory made
+    // the loads wait for failed store forwards).
     for i in (0..nb).rev() {
-        if let Some(p) = model.bodies[i].parent {
-            let ci = ws.composite[i];
-            ws.composite[p.0] += ci;
+        let mut c = ws.inertia_w[i];
+        for &ch in model.plan.children_of(i) {
+            c += ws.composite[ch];
         }
+        ws.composite[i] = c;
     }
     let nu = ws.mass.nrows();
     let jac = ws.jac.as_slice().as_chunks::<6>().0;

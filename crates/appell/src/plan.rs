@@ -112,6 +112,9 @@ pub(crate) struct Plan {
     pub starts: Vec<[usize; 4]>,
     /// The [`Shape`] of every column.
     pub shapes: Vec<Shape>,
+    /// The children of body $i$ at `children[child_starts[i]..child_starts[i + 1]]`.
+    pub children: Vec<usize>,
+    pub child_starts: Vec<usize>,
 }
 
 impl Plan {
@@ -157,13 +160,31 @@ impl Plan {
                 BodyPlan::of(b, first)
             })
             .collect();
+        let mut children = Vec::with_capacity(model.bodies.len());
+        let mut child_starts = Vec::with_capacity(model.bodies.len() + 1);
+        for i in 0..model.bodies.len() {
+            child_starts.push(children.len());
+            children.extend(
+                (i + 1..model.bodies.len())
+                    .filter(|&c| model.bodies[c].parent.map(|p| p.0) == Some(i)),
+            );
+        }
+        child_starts.push(children.len());
         Self {
             bodies,
             angles,
             ancestors,
             starts,
             shapes: (0..model.nu()).map(|k| Shape::of(model, k)).collect(),
+            children,
+            child_starts,
         }
+    }
+
+    /// The children of body `i`, ascending.
+    #[inline]
+    pub(crate) fn children_of(&self, i: usize) -> &[usize] {
+        &self.children[self.child_starts[i]..self.child_starts[i + 1]]
     }
 
     /// The columns $l < k$ that move the body of column $k$, by [`Shape`]: linear,

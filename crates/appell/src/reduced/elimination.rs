@@ -19,6 +19,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::error::DynamicsError;
 use crate::model::Model;
 
+use super::projection::{LANES, Lanes};
 use super::{RANK_TOL, add_combination, max_abs};
 
 /// `pos` of a column in $D_0$ (not a column of the factored system).
@@ -78,8 +79,26 @@ pub(crate) struct Reduced {
     pub u: DVector<f64>,
     pub udot: DVector<f64>,
     pub tau: DVector<f64>,
-    /// $M G$ ($n_u \times n_v$).
-    pub mg: DMatrix<f64>,
+    /// The velocities of $R$ in the order of $M_R$: $D_1$, then the independent ones
+    /// (velocity `rvel[a]` has [`pos`](Self::pos) `a`).
+    pub rvel: Vec<usize>,
+    /// Column $a$ of $T$ beyond its unit entry: the $(d, P_{d, a})$, $d \in D_0$, at
+    /// `pt_list[pt_off[a]..pt_off[a + 1]]` ($P$ by columns).
+    pub pt_off: Vec<usize>,
+    pub pt_list: Vec<(usize, f64)>,
+    /// The columns $a$ of $T$ with terms beyond the unit entry.
+    pub coupled: Vec<usize>,
+    /// The independent velocities in lane blocks (padded with 0) and the blocks' masks (1 on
+    /// a velocity, 0 on the padding).
+    pub ilanes: Vec<[usize; LANES]>,
+    pub imask: Vec<Lanes>,
+    /// Scratch of the projection, rows of length $n_v$ in lane blocks: $X$ ($m_1$ rows),
+    /// $M_R Z$ ($m_1 + n_v$ rows); $M$ and $f$ folded by $T$ ($n_u^2$, $n_u$; used only if
+    /// [`coupled`](Self::coupled) is not empty).
+    pub xp: Vec<Lanes>,
+    pub mzp: Vec<Lanes>,
+    pub mf: Vec<f64>,
+    pub ff: Vec<f64>,
     pub mred: DMatrix<f64>,
     pub fred: DVector<f64>,
     pub vdot: DVector<f64>,
@@ -138,7 +157,16 @@ impl Reduced {
             u: DVector::zeros(nu),
             udot: DVector::zeros(nu),
             tau: DVector::zeros(nu),
-            mg: DMatrix::zeros(nu, nv),
+            rvel: vec![0; m1 + nv],
+            pt_off: vec![0; m1 + nv + 1],
+            pt_list: Vec::with_capacity(m0 * nu),
+            coupled: Vec::with_capacity(m1 + nv),
+            xp: vec![[0.0; LANES]; m1 * Self::lane_blocks(nv)],
+            mzp: vec![[0.0; LANES]; (m1 + nv) * Self::lane_blocks(nv)],
+            ilanes: vec![[0; LANES]; Self::lane_blocks(nv)],
+            imask: vec![[0.0; LANES]; Self::lane_blocks(nv)],
+            mf: vec![0.0; if m0 > 0 { nu * nu } else { 0 }],
+            ff: vec![0.0; if m0 > 0 { nu } else { 0 }],
             mred: DMatrix::zeros(nv, nv),
             fred: DVector::zeros(nv),
             vdot: DVector::zeros(nv),
@@ -149,16 +177,16 @@ impl Reduced {
         }
     }
 
-    fn m1(&self) -> usize {
+    pub(crate) fn m1(&self) -> usize {
         self.m - self.m0
     }
 
-    fn nv(&self) -> usize {
+    pub(crate) fn nv(&self) -> usize {
         self.indep.len()
     }
 
     /// Row stride of [`aug`](Self::aug).
-    fn stride(&self) -> usize {
+    pub(crate) fn stride(&self) -> usize {
         self.m1() + self.nv() + 1
     }
 
@@ -308,6 +336,27 @@ impl Reduced {
             }
         }
         self.p_off[m0] = self.p_list.len();
+        // T by columns, for the projection.
+        self.rvel[..m1].copy_from_slice(&self.d1);
+        self.rvel[m1..].copy_from_slice(&self.indep);
+        self.pt_list.clear();
+        for a in 0..self.rvel.len() {
+            self.pt_off[a] = self.pt_list.len();
+            for (i, &d) in self.d0.iter().enumerate() {
+                let terms = &self.p_list[self.p_off[i]..self.p_off[i + 1]];
+                if let Some(&(_, p)) = terms.iter().find(|t| t.0 == self.rvel[a]) {
+                    self.pt_list.push((d, p));
+                }
+            }
+        }
+        self.pt_off[self.rvel.len()] = self.pt_list.len();
+        self.coupled.clear();
+        for a in 0..self.rvel.len() {
+            if self.pt_off[a + 1] > self.pt_off[a] {
+                self.coupled.push(a);
+            }
+        }
+        self.set_lanes();
         Ok(())
     }
 
@@ -475,7 +524,7 @@ impl Reduced {
             let (head, tail) = self.aug.split_at_mut((i + 1) * st);
             let (u, x) = head[i * st..].split_at_mut(m1);
             // x -= sum_{k > i} u_ik x_k, k ascending.
-            add_combination(x, m1 - i - 1, |t| {
+            add_combination(x, None, m1 - i - 1, |t| {
                 (&tail[t * st + m1..t * st + st], -u[i + 1 + t])
             });
             // One division: the row is short and the divisions were on the critical path.

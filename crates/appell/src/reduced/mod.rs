@@ -17,6 +17,7 @@
 //! [`switch_partition`] re-chooses it and carries the state over.
 
 mod elimination;
+mod projection;
 
 use nalgebra::{DMatrix, DVector};
 
@@ -95,19 +96,25 @@ fn max_abs(x: &[f64]) -> f64 {
     acc.iter().fold(tail, |s, &a| s.max(a))
 }
 
-/// `x[i] += c_0 v_0[i] + c_1 v_1[i] + ...` for the `n` terms `term(t)` = $(v_t, c_t)$, added
-/// in turn: eight entries of `x` at a time stay in registers while the terms stream by (one
-/// pass over `x` instead of one per term, and no chain of stores and reloads through memory).
-/// Terms with $c_t = 0$ are skipped ($G$ and the factors of $A_d$ are sparse), which changes
-/// at most the sign of a zero.
+/// `x[i] = base[i] + c_0 v_0[i] + c_1 v_1[i] + ...` for the `n` terms `term(t)` = $(v_t, c_t)$,
+/// added in turn (`base`: `None` for `x` itself): eight entries of `x` at a time stay in
+/// registers while the terms stream by (one pass over `x` instead of one per term, and no
+/// chain of stores and reloads through memory; a separate copy of `base` into `x` would be
+/// reloaded at once, through a failing store forward). Terms with $c_t = 0$ are skipped ($G$
+/// and the factors of $A_d$ are sparse), which changes at most the sign of a zero.
 #[inline]
-fn add_combination<'a>(x: &mut [f64], n: usize, term: impl Fn(usize) -> (&'a [f64], f64)) {
+fn add_combination<'a>(
+    x: &mut [f64],
+    base: Option<&[f64]>,
+    n: usize,
+    term: impl Fn(usize) -> (&'a [f64], f64),
+) {
     const W: usize = 8;
     let mut blocks = x.chunks_exact_mut(W);
     let mut i0 = 0;
     for blk in &mut blocks {
         let mut acc = [0.0; W];
-        acc.copy_from_slice(blk);
+        acc.copy_from_slice(base.map_or(&*blk, |b| &b[i0..i0 + W]));
         for t in 0..n {
             let (v, c) = term(t);
             if c == 0.0 {
@@ -121,7 +128,7 @@ fn add_combination<'a>(x: &mut [f64], n: usize, term: impl Fn(usize) -> (&'a [f6
         i0 += W;
     }
     for (l, xi) in blocks.into_remainder().iter_mut().enumerate() {
-        let mut s = *xi;
+        let mut s = base.map_or(*xi, |b| b[i0 + l]);
         for t in 0..n {
             let (v, c) = term(t);
             if c != 0.0 {
@@ -346,11 +353,11 @@ fn reduced_with_u(
     // tmp -= M w; w is zero but on the dependent velocities.
     let ms = ws.mass.as_slice();
     let (dep, w) = (&red.gcols, &red.w);
-    add_combination(red.tmp.as_mut_slice(), dep.len(), |r| {
+    add_combination(red.tmp.as_mut_slice(), None, dep.len(), |r| {
         (&ms[dep[r] * nu..dep[r] * nu + nu], -w[dep[r]])
     });
     clock.lap(Phase::Load);
-    project(&ws.mass, red);
+    red.project(&ws.mass);
     clock.lap(Phase::Projection);
     red.vdot.copy_from(&red.fred);
     // Factor the reduced mass matrix in the leading nv * nv of `chol` (mred stays readable).
@@ -374,50 +381,6 @@ fn reduced_with_u(
     Ok(())
 }
 
-/// $\tilde M = G^T M G$ (into `mred`, via `mg` = $M G$) and $\tilde F = G^T$ `tmp` (into
-/// `fred`) by sweeps over the columns of $G$ (zero entries of $G$ skipped) and dot products:
-/// $O(n_u^2 n_v)$ on contiguous columns, which at the sizes of vehicle models beats the sparse
-/// $O(n_u n_v (1 + m))$ row combinations, and allocates nothing (a `gemm` of this size packs
-/// through a heap buffer).
-fn project(mass: &DMatrix<f64>, red: &mut Reduced) {
-    let nu = mass.nrows();
-    let nv = red.indep.len();
-    if nv == 0 {
-        return;
-    }
-    let ms = mass.as_slice();
-    let g = red.gmat.as_slice();
-    // M G by columns: (M G)_j = sum_k G_kj M_k over the non-zero entries of G's column j
-    // (one unit entry and the dependent rows), each a contiguous column of M. At these
-    // sizes (n_u = 17, n_v = 8) the dense column sweeps beat the sparse row combinations.
-    let mg = red.mg.as_mut_slice();
-    for (mgc, gc) in mg.chunks_exact_mut(nu).zip(g.chunks_exact(nu)) {
-        mgc.fill(0.0);
-        for (&gk, mk) in gc.iter().zip(ms.chunks_exact(nu)) {
-            if gk != 0.0 {
-                for (o, &x) in mgc.iter_mut().zip(mk) {
-                    *o += gk * x;
-                }
-            }
-        }
-    }
-    // G^T (M G): the lower triangle by column dot products, mirrored, so the result is
-    // exactly symmetric.
-    let mr = red.mred.as_mut_slice();
-    for (j, mgc) in mg.chunks_exact(nu).enumerate() {
-        for (i, gc) in g.chunks_exact(nu).enumerate().skip(j) {
-            let x = dot(gc, mgc);
-            mr[j * nv + i] = x;
-            mr[i * nv + j] = x;
-        }
-    }
-    // F~ = G^T tmp.
-    let tmp = red.tmp.as_slice();
-    for (f, gc) in red.fred.as_mut_slice().iter_mut().zip(g.chunks_exact(nu)) {
-        *f = dot(gc, tmp);
-    }
-}
-
 /// `out = base + sum_j x_j G_j` over the columns $G_j$ of `g`, in turn.
 #[inline]
 fn combine_columns(out: &mut [f64], base: &[f64], g: &DMatrix<f64>, x: &[f64]) {
@@ -427,25 +390,6 @@ fn combine_columns(out: &mut [f64], base: &[f64], g: &DMatrix<f64>, x: &[f64]) {
             *o += gi * xj;
         }
     }
-}
-
-/// $x \cdot y$, four partial sums (vectorisable).
-#[inline]
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
-    let tail: f64 = xc
-        .remainder()
-        .iter()
-        .zip(yc.remainder())
-        .map(|(a, b)| a * b)
-        .sum();
-    for (a, b) in xc.zip(yc) {
-        for l in 0..4 {
-            acc[l] += a[l] * b[l];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// Whether the current partition's dependent block has become ill-conditioned: its smallest
