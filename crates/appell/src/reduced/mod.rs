@@ -251,8 +251,10 @@ pub fn velocities_from_pseudo(
 /// at time `t`, coordinates `q`, pseudo-velocities `v` and joint forces `tau` (`None`: zero),
 /// with every force element of the model applied.
 ///
-/// Pipeline: positions → $A, b$ → $G, g$ → $u = G v + g$ → velocities → $\gamma$, $w$ →
-/// force elements → $M$ (CRBA), $h$ (RNEA) → $\tilde M$, $\tilde F$ → Cholesky solve. Also
+/// Pipeline: positions → $A, b$ → $G, g$ → $u = G v + g$ → $M$ (CRBA) → $\tilde M$ and its
+/// Cholesky factor → velocities → $\gamma$, $w$ → force elements → $h$ (RNEA) → $\tilde F$ →
+/// solve. (The mass side needs the positions alone; done first, its factorisation overlaps
+/// the passes after it.) Also
 /// leaves $\dot u = G\dot v + w$ ([`Workspace::udot_full`]). Without constraints $G = I$ and
 /// this is forward dynamics by CRBA. Allocation-free.
 pub fn reduced_dynamics<'w>(
@@ -283,9 +285,30 @@ fn reduced_with_u(
     tau: Option<&[f64]>,
 ) -> Result<(), DynamicsError> {
     let mut clock = Clock::start();
+    // The mass side first: it needs the positions alone, and its factorisation's chain of
+    // square roots and divisions then overlaps the velocity and force passes below.
+    crba(model, ws);
+    clock.lap(Phase::MassMatrix);
+    let (m, nu) = (ws.red.m, ws.mass.nrows());
+    let nv = if m == 0 {
+        ws.chol.copy_from(&ws.mass);
+        cholesky_factor(ws.chol.as_mut_slice(), nu)
+            .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
+        nu
+    } else {
+        ws.red.project_mass(&ws.mass);
+        clock.lap(Phase::Projection);
+        // The reduced mass matrix factored in the leading nv * nv of `chol` (mred stays
+        // readable).
+        let nv = ws.red.mred.nrows();
+        let fac = &mut ws.chol.as_mut_slice()[..nv * nv];
+        fac.copy_from_slice(ws.red.mred.as_slice());
+        cholesky_factor(fac, nv).ok_or(DynamicsError::ReducedMassNotPositiveDefinite)?;
+        nv
+    };
+    clock.lap(Phase::Solve);
     update_velocities(model, ws, u)?;
     clock.lap(Phase::Velocities);
-    let m = ws.red.m;
     if m > 0 {
         let mut gamma = std::mem::replace(&mut ws.red.gamma, DVector::zeros(0));
         let mut row = 0;
@@ -330,8 +353,6 @@ fn reduced_with_u(
         });
     }
     clock.lap(Phase::FiniteCheck);
-    crba(model, ws);
-    clock.lap(Phase::MassMatrix);
     bias_current(model, ws);
     clock.lap(Phase::Bias);
     let red = &mut ws.red;
@@ -340,11 +361,7 @@ fn reduced_with_u(
         red.tmp[k] = tau_all[k] - ws.h[k];
     }
     red.tau = tau_all;
-    let nu = ws.mass.nrows();
     if m == 0 {
-        ws.chol.copy_from(&ws.mass);
-        cholesky_factor(ws.chol.as_mut_slice(), nu)
-            .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
         red.vdot.copy_from(&red.tmp);
         cholesky_solve_packed(ws.chol.as_slice(), nu, red.vdot.as_mut_slice());
         red.udot.copy_from(&red.vdot);
@@ -357,15 +374,10 @@ fn reduced_with_u(
         (&ms[dep[r] * nu..dep[r] * nu + nu], -w[dep[r]])
     });
     clock.lap(Phase::Load);
-    red.project(&ws.mass);
+    red.project_force();
     clock.lap(Phase::Projection);
     red.vdot.copy_from(&red.fred);
-    // Factor the reduced mass matrix in the leading nv * nv of `chol` (mred stays readable).
-    let nv = red.mred.nrows();
-    let fac = &mut ws.chol.as_mut_slice()[..nv * nv];
-    fac.copy_from_slice(red.mred.as_slice());
-    cholesky_factor(fac, nv).ok_or(DynamicsError::ReducedMassNotPositiveDefinite)?;
-    cholesky_solve_packed(fac, nv, red.vdot.as_mut_slice());
+    cholesky_solve_packed(&ws.chol.as_slice()[..nv * nv], nv, red.vdot.as_mut_slice());
     clock.lap(Phase::Solve);
     // udot = w + G vdot; w is zero on the independent velocities, their entries are vdot.
     combine_columns(

@@ -58,9 +58,10 @@ impl Reduced {
         }
     }
 
-    /// $\tilde M$ into [`mred`](Self::mred) (exactly symmetric) and $\tilde F = G^T$
-    /// [`tmp`](Self::tmp) into [`fred`](Self::fred), after [`form_g`](Self::form_g).
-    pub(crate) fn project(&mut self, mass: &DMatrix<f64>) {
+    /// $\tilde M$ into [`mred`](Self::mred) (exactly symmetric), after
+    /// [`form_g`](Self::form_g); leaves $X$ in lane blocks for
+    /// [`project_force`](Self::project_force).
+    pub(crate) fn project_mass(&mut self, mass: &DMatrix<f64>) {
         let nu = mass.nrows();
         let (nv, m1, st) = (self.nv(), self.m1(), self.stride());
         if nv == 0 {
@@ -71,21 +72,18 @@ impl Reduced {
         let terms = |a: usize| &pt[pt_off[a]..pt_off[a + 1]];
         // M_R = T^T M T is M_F at the velocities of R, M_F being M with the columns, then
         // the rows, of the coupled velocities c_a added p times those of their d in D0
-        // (which are not in R: untouched). Likewise f.
-        let (ms, f) = if self.coupled.is_empty() {
-            (mass.as_slice(), self.tmp.as_slice())
+        // (which are not in R: untouched).
+        let ms = if self.coupled.is_empty() {
+            mass.as_slice()
         } else {
             let mf = &mut self.mf[..nu * nu];
             mf.copy_from_slice(mass.as_slice());
-            let ff = &mut self.ff[..nu];
-            ff.copy_from_slice(self.tmp.as_slice());
             for &a in &self.coupled {
                 let ca = self.rvel[a];
                 for &(d, p) in terms(a) {
                     for k in 0..nu {
                         mf[ca * nu + k] += p * mf[d * nu + k];
                     }
-                    ff[ca] += p * ff[d];
                 }
             }
             for &a in &self.coupled {
@@ -96,7 +94,7 @@ impl Reduced {
                     }
                 }
             }
-            (&self.mf[..nu * nu], &self.ff[..nu])
+            &self.mf[..nu * nu]
         };
         // X, the rows of G on D1, in blocks.
         for (xl, row) in self.xp.chunks_exact_mut(nb).zip(self.aug.chunks_exact(st)) {
@@ -143,7 +141,31 @@ impl Reduced {
                 mred[i * nv + j] = mred[j * nv + i];
             }
         }
-        // F~ = Z^T T^T f = f_F[I] + sum_k f_F[D1_k] X_k.
+    }
+
+    /// $\tilde F = G^T f$ for $f$ = [`tmp`](Self::tmp) into [`fred`](Self::fred), after
+    /// [`project_mass`](Self::project_mass): $Z^T T^T f = f_F[I] + \sum_k f_F[D_{1,k}] X_k$,
+    /// $f_F$ being $f$ folded by $T$ as $M$ is.
+    pub(crate) fn project_force(&mut self) {
+        let nv = self.nv();
+        if nv == 0 {
+            return;
+        }
+        let nb = Self::lane_blocks(nv);
+        let f = if self.coupled.is_empty() {
+            self.tmp.as_slice()
+        } else {
+            let nu = self.tmp.len();
+            let ff = &mut self.ff[..nu];
+            ff.copy_from_slice(self.tmp.as_slice());
+            for &a in &self.coupled {
+                let ca = self.rvel[a];
+                for &(d, p) in &self.pt_list[self.pt_off[a]..self.pt_off[a + 1]] {
+                    ff[ca] += p * ff[d];
+                }
+            }
+            &self.ff[..nu]
+        };
         for (bb, o) in self.fred.as_mut_slice().chunks_mut(LANES).enumerate() {
             let mut acc = gather(f, &self.ilanes[bb], &self.imask[bb]);
             for (k, &c) in self.d1.iter().enumerate() {
