@@ -527,8 +527,11 @@ fn factor_n(a: &mut [f64], n: usize) -> Option<()> {
         }
         let l = d.sqrt();
         cj[0] = l;
+        // One division per column, not one per entry (the reciprocal is shared with the
+        // solves, which multiply by 1 / l_jj as well).
+        let r = 1.0 / l;
         for x in &mut cj[1..] {
-            *x /= l;
+            *x *= r;
         }
     }
     Some(())
@@ -590,7 +593,7 @@ where
             for k in 0..j {
                 s -= a[(i, k)] * a[(j, k)];
             }
-            a[(i, j)] = s / l;
+            a[(i, j)] = s * (1.0 / l);
         }
     }
     Some(())

@@ -99,8 +99,14 @@ impl Reduced {
         // X, the rows of G on D1, in blocks.
         for (xl, row) in self.xp.chunks_exact_mut(nb).zip(self.aug.chunks_exact(st)) {
             let x = &row[m1..m1 + nv];
-            for (bb, (blk, mask)) in xl.iter_mut().zip(&self.imask).enumerate() {
-                *blk = std::array::from_fn(|l| x[(bb * LANES + l).min(nv - 1)] * mask[l]);
+            let (full, tail) = x.as_chunks::<LANES>();
+            for (blk, chunk) in xl.iter_mut().zip(full) {
+                *blk = *chunk;
+            }
+            if let Some(last) = xl.get_mut(full.len()) {
+                // The zero-padded block of a row whose length is not a multiple of LANES.
+                *last = [0.0; LANES];
+                last[..tail.len()].copy_from_slice(tail);
             }
         }
         // Row r of M_R Z = M_R[r, I] + sum_l M_R[r, D1_l] X_l (M_F is symmetric: its row c_r
