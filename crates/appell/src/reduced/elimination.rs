@@ -357,7 +357,22 @@ impl Reduced {
             }
         }
         self.set_lanes();
+        self.set_fixed_entries();
         Ok(())
+    }
+
+    /// The entries of $G$, $g$ and $w$ that a partition fixes: zero, but the unit entries of
+    /// the independent velocities' rows of $G$ ([`form_g`](Self::form_g) and
+    /// [`form_w`](Self::form_w) then write only the dependent rows).
+    fn set_fixed_entries(&mut self) {
+        let nu = self.gmat.nrows();
+        let g = self.gmat.as_mut_slice();
+        g.fill(0.0);
+        for (j, &col) in self.indep.iter().enumerate() {
+            g[j * nu + col] = 1.0;
+        }
+        self.gvec.as_mut_slice().fill(0.0);
+        self.w.as_mut_slice().fill(0.0);
     }
 
     /// $E_0 = A_{0,D_0}^{-1}$ (rows `r0`, columns `d0`) by Gauss–Jordan elimination with
@@ -516,8 +531,8 @@ impl Reduced {
     }
 
     /// Forms $G$ and $g$ ([`gmat`](Self::gmat), [`gvec`](Self::gvec)): back substitution on
-    /// the right-hand sides of [`aug`](Self::aug) for the rows of $D_1$, unit rows for the
-    /// independent velocities, then $P$ applied for the rows of $D_0$.
+    /// the right-hand sides of [`aug`](Self::aug) for the rows of $D_1$, then $P$ applied for
+    /// the rows of $D_0$ (the independent velocities' unit rows are set once per partition).
     pub(crate) fn form_g(&mut self) {
         let (m1, nv, st) = (self.m1(), self.nv(), self.stride());
         for i in (0..m1).rev() {
@@ -536,11 +551,8 @@ impl Reduced {
         let nu = self.gmat.nrows();
         let g = self.gmat.as_mut_slice();
         let gv = self.gvec.as_mut_slice();
-        g.fill(0.0);
-        gv.fill(0.0);
-        for (j, &col) in self.indep.iter().enumerate() {
-            g[j * nu + col] = 1.0;
-        }
+        // The rows of the independent velocities (unit rows, g zero) are set once per
+        // partition (`set_fixed_entries`): only the dependent rows change.
         for (row, &d) in self.aug.chunks_exact(st).zip(&self.d1) {
             for (j, &x) in row[m1..m1 + nv].iter().enumerate() {
                 g[j * nu + d] = x;
@@ -575,7 +587,7 @@ impl Reduced {
             *yk = s;
         }
         self.solve(y);
-        self.w.as_mut_slice().fill(0.0);
+        // w is zero on the independent velocities (set once per partition).
         for (&x, &d) in y.iter().zip(&self.d1) {
             self.w[d] = x;
         }
