@@ -77,13 +77,16 @@ impl Reduced {
             mass.as_slice()
         } else {
             let mf = &mut self.mf[..nu * nu];
-            mf.copy_from_slice(mass.as_slice());
+            let ms = mass.as_slice();
+            mf.copy_from_slice(ms);
+            // The folded columns from M itself, not from the copy just stored (whose reads
+            // would wait for the copy's stores to retire).
             for &a in &self.coupled {
                 let ca = self.rvel[a];
-                for &(d, p) in terms(a) {
-                    for k in 0..nu {
-                        mf[ca * nu + k] += p * mf[d * nu + k];
-                    }
+                for (k, x) in mf[ca * nu..ca * nu + nu].iter_mut().enumerate() {
+                    *x = terms(a)
+                        .iter()
+                        .fold(ms[ca * nu + k], |s, &(d, p)| s + p * ms[d * nu + k]);
                 }
             }
             for &a in &self.coupled {
