@@ -850,18 +850,21 @@ fn random_sample(model: Model, rng: &mut Rng) -> Sample {
 }
 
 /// Checks the models `draw(seed)` builds for seeds 0..60, each at a random state drawn with
-/// the generator it returns; at least 40 draws must be usable.
-fn check_draws(draw: impl Fn(u64) -> (Model, Rng)) {
-    let mut checked = 0;
+/// the generator it returns; at least 40 draws must be usable. Returns the $n_v$ of the usable
+/// draws.
+fn check_draws(draw: impl Fn(u64) -> (Model, Rng)) -> Vec<usize> {
+    let mut checked = Vec::new();
     for seed in 0..60u64 {
         let (model, mut rng) = draw(seed);
+        let nv = model.nv();
         match check_sample(&random_sample(model, &mut rng)) {
-            Ok(true) => checked += 1,
+            Ok(true) => checked.push(nv),
             Ok(false) => {}
             Err(msg) => panic!("seed {seed}: {msg}"),
         }
     }
-    assert!(checked >= 40, "only {checked} usable draws");
+    assert!(checked.len() >= 40, "only {} usable draws", checked.len());
+    checked
 }
 
 /// A builder holding the bodies and joints of `model` (no constraints), to extend.
@@ -919,10 +922,12 @@ fn driven_joint_in_random_trees_matches_multiplier_form() {
 
 /// Constant rows eliminated once per partition (a gear-type [`JointCoupling`] between two new
 /// leaves, a [`DrivenJoint`] on one of them, random knife edges) against the multiplier form;
-/// the coupling's row has two entries, so its elimination fills the other rows (P ≠ 0).
+/// the coupling's row has two entries, so its elimination fills the other rows (P ≠ 0). The
+/// draws span one to several eight-lane blocks of the projection (`reduced/projection.rs`),
+/// full and padded.
 #[test]
 fn joint_coupling_in_random_trees_matches_multiplier_form() {
-    check_draws(|seed| {
+    let nvs = check_draws(|seed| {
         let base = tree_from_seed(2 + (seed as usize % 4), 2000 + seed);
         let mut rng = Rng(seed ^ 0x5eed);
         let mut b = rebuild(&base.model);
@@ -957,6 +962,16 @@ fn joint_coupling_in_random_trees_matches_multiplier_form() {
         ));
         (b.build().unwrap(), rng)
     });
+    for (what, hit) in [
+        ("one padded block", nvs.iter().any(|&n| n < 8)),
+        ("one full block", nvs.contains(&8)),
+        (
+            "more than one block",
+            nvs.iter().any(|&n| n > 8 && n % 8 != 0),
+        ),
+    ] {
+        assert!(hit, "no draw with {what}: n_v {nvs:?}");
+    }
 }
 
 /// A named partition that makes a coupled velocity independent and its partner dependent
