@@ -162,12 +162,24 @@ impl JointKind {
 
 fn cardan_rates(q: &[f64], w: &[f64], out: &mut [f64]) -> Result<(), f64> {
     let (sa, ca) = q[0].sin_cos();
-    let cb = q[1].cos();
+    let (sb, cb) = q[1].sin_cos();
+    cardan_rates_sc([sa, ca], [sb, cb], q[1], w, out)
+}
+
+/// [`cardan_rates`] from the sines and cosines of α and β (`[sin, cos]`), as the positions
+/// pass has them; `pitch` is β, for the error.
+pub(crate) fn cardan_rates_sc(
+    [sa, ca]: [f64; 2],
+    [sb, cb]: [f64; 2],
+    pitch: f64,
+    w: &[f64],
+    out: &mut [f64],
+) -> Result<(), f64> {
     if cb.abs() < CARDAN_COS_MIN {
-        return Err(q[1]);
+        return Err(pitch);
     }
     let t = sa * w[1] + ca * w[2];
-    out[0] = w[0] + q[1].sin() / cb * t;
+    out[0] = w[0] + sb / cb * t;
     out[1] = ca * w[1] - sa * w[2];
     out[2] = t / cb;
     Ok(())

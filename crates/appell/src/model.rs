@@ -260,4 +260,43 @@ impl Model {
         }
         Ok(())
     }
+
+    /// [`q_dot`](Self::q_dot) at the coordinates `q` of the workspace's current positions
+    /// (the last [`update_positions`](crate::kinematics::update_positions) or evaluation):
+    /// the Cardan rates from the sines and cosines that pass computed, not afresh. Sizes are
+    /// the caller's to guarantee (the system's right-hand side, after `reduced_dynamics`).
+    pub(crate) fn q_dot_current(
+        &self,
+        ws: &crate::Workspace,
+        q: &[f64],
+        u: &[f64],
+        qdot: &mut [f64],
+    ) -> Result<(), crate::DynamicsError> {
+        for (b, plan) in self.bodies.iter().zip(&self.plan.bodies) {
+            let j = &b.joint;
+            let (iq, iu) = (j.q_index, j.u_index);
+            let (w, out) = (&u[iu..iu + j.nu()], &mut qdot[iq..iq + j.nq()]);
+            let a = plan.angle;
+            let sc = |k: usize| [ws.sines[a + k], ws.cosines[a + k]];
+            let rates = match j.kind {
+                JointKind::Fixed => Ok(()),
+                JointKind::Revolute { .. } | JointKind::Prismatic { .. } => {
+                    out[0] = w[0];
+                    Ok(())
+                }
+                JointKind::Spherical => {
+                    crate::joint::cardan_rates_sc(sc(0), sc(1), q[iq + 1], w, out)
+                }
+                JointKind::Free => {
+                    out[..3].copy_from_slice(&w[..3]);
+                    crate::joint::cardan_rates_sc(sc(0), sc(1), q[iq + 4], &w[3..], &mut out[3..])
+                }
+            };
+            rates.map_err(|pitch| crate::DynamicsError::CardanSingularity {
+                joint: j.name.clone(),
+                pitch,
+            })?;
+        }
+        Ok(())
+    }
 }

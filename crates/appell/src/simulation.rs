@@ -126,7 +126,6 @@ impl<F: FnMut(&Model, &Workspace, f64, &[f64], &[f64], &[f64]) -> ControlFlow<()
 pub struct MultibodySystem<'m> {
     model: &'m Model,
     ws: Rc<RefCell<Workspace>>,
-    qdot: Vec<f64>,
 }
 
 impl<'m> MultibodySystem<'m> {
@@ -135,7 +134,6 @@ impl<'m> MultibodySystem<'m> {
         Self {
             model,
             ws: Rc::new(RefCell::new(Workspace::new(model))),
-            qdot: vec![0.0; model.nq()],
         }
     }
     /// The shared workspace.
@@ -155,9 +153,11 @@ impl OdeSystem for MultibodySystem<'_> {
         let mut ws = self.ws.borrow_mut();
         let vdot = reduced_dynamics(self.model, &mut ws, t, q, v, None)?;
         dydt[nq..].copy_from_slice(vdot.as_slice());
+        // q and the joint velocities are those just evaluated: the angle rates from the
+        // positions pass's sines and cosines.
+        let (qdot, _) = dydt.split_at_mut(nq);
         self.model
-            .q_dot(q, ws.u_full().as_slice(), &mut self.qdot)?;
-        dydt[..nq].copy_from_slice(&self.qdot);
+            .q_dot_current(&ws, q, ws.u_full().as_slice(), qdot)?;
         Ok(())
     }
 }

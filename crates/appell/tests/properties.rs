@@ -375,6 +375,28 @@ fn assert_close_vec3(what: &str, got: &Vec3, want: &Vec3, tol: f64) -> Result<()
 proptest! {
     #![proptest_config(cfg())]
 
+    /// The system's right-hand side is (q̇, v̇) = (H(q) u, reduced_dynamics) with the Cardan
+    /// rates from the positions pass's batched sines and cosines: within a few ulps of
+    /// `Model::q_dot`'s, which takes them from libm (both within 1 ulp of the exact values).
+    #[test]
+    fn system_rhs_is_q_dot_and_reduced_dynamics(specs in tree_spec()) {
+        use appell::integrate::OdeSystem;
+        let c = build(&specs, FreeAs::Free);
+        let (m, nq) = (&c.model, c.model.nq());
+        let mut sys = appell::simulation::MultibodySystem::new(m);
+        let y: Vec<f64> = c.q.iter().chain(&c.u).copied().collect();
+        let mut dydt = vec![0.0; y.len()];
+        sys.rhs(0.0, &y, &mut dydt).unwrap();
+        let mut qdot = vec![0.0; nq];
+        m.q_dot(&c.q, &c.u, &mut qdot).unwrap();
+        for (k, (a, b)) in dydt[..nq].iter().zip(&qdot).enumerate() {
+            prop_assert!((a - b).abs() <= 1e-14 * (1.0 + b.abs()) * (1.0 + inf_norm(&DVector::from_column_slice(&c.u))), "q̇[{k}] {a} against {b}");
+        }
+        let mut ws = Workspace::new(m);
+        let vdot = appell::reduced::reduced_dynamics(m, &mut ws, 0.0, &c.q, &c.u, None).unwrap();
+        prop_assert_eq!(&dydt[nq..], vdot.as_slice());
+    }
+
     /// M is symmetric positive definite and equals the Gibbs–Appell sum over W_C, W_ω.
     #[test]
     fn mass_matrix_is_spd_and_equals_the_structural_sum(specs in tree_spec()) {
