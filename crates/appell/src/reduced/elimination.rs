@@ -539,7 +539,7 @@ impl Reduced {
             let (head, tail) = self.aug.split_at_mut((i + 1) * st);
             let (u, x) = head[i * st..].split_at_mut(m1);
             // x -= sum_{k > i} u_ik x_k, k ascending.
-            add_combination(x, None, m1 - i - 1, |t| {
+            add_combination(x, m1 - i - 1, |t| {
                 (&tail[t * st + m1..t * st + st], -u[i + 1 + t])
             });
             // One division: the row is short and the divisions were on the critical path.

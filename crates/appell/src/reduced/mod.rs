@@ -96,25 +96,19 @@ fn max_abs(x: &[f64]) -> f64 {
     acc.iter().fold(tail, |s, &a| s.max(a))
 }
 
-/// `x[i] = base[i] + c_0 v_0[i] + c_1 v_1[i] + ...` for the `n` terms `term(t)` = $(v_t, c_t)$,
-/// added in turn (`base`: `None` for `x` itself): eight entries of `x` at a time stay in
-/// registers while the terms stream by (one pass over `x` instead of one per term, and no
-/// chain of stores and reloads through memory; a separate copy of `base` into `x` would be
-/// reloaded at once, through a failing store forward). Terms with $c_t = 0$ are skipped ($G$
-/// and the factors of $A_d$ are sparse), which changes at most the sign of a zero.
+/// `x[i] += c_0 v_0[i] + c_1 v_1[i] + ...` for the `n` terms `term(t)` = $(v_t, c_t)$, added
+/// in turn: eight entries of `x` at a time stay in registers while the terms stream by (one
+/// pass over `x` instead of one per term, and no chain of stores and reloads through memory).
+/// Terms with $c_t = 0$ are skipped ($G$ and the factors of $A_d$ are sparse), which changes
+/// at most the sign of a zero.
 #[inline]
-fn add_combination<'a>(
-    x: &mut [f64],
-    base: Option<&[f64]>,
-    n: usize,
-    term: impl Fn(usize) -> (&'a [f64], f64),
-) {
+fn add_combination<'a>(x: &mut [f64], n: usize, term: impl Fn(usize) -> (&'a [f64], f64)) {
     const W: usize = 8;
     let mut blocks = x.chunks_exact_mut(W);
     let mut i0 = 0;
     for blk in &mut blocks {
         let mut acc = [0.0; W];
-        acc.copy_from_slice(base.map_or(&*blk, |b| &b[i0..i0 + W]));
+        acc.copy_from_slice(blk);
         for t in 0..n {
             let (v, c) = term(t);
             if c == 0.0 {
@@ -128,7 +122,7 @@ fn add_combination<'a>(
         i0 += W;
     }
     for (l, xi) in blocks.into_remainder().iter_mut().enumerate() {
-        let mut s = base.map_or(*xi, |b| b[i0 + l]);
+        let mut s = *xi;
         for t in 0..n {
             let (v, c) = term(t);
             if c != 0.0 {
@@ -370,7 +364,7 @@ fn reduced_with_u(
     // tmp -= M w; w is zero but on the dependent velocities.
     let ms = ws.mass.as_slice();
     let (dep, w) = (&red.gcols, &red.w);
-    add_combination(red.tmp.as_mut_slice(), None, dep.len(), |r| {
+    add_combination(red.tmp.as_mut_slice(), dep.len(), |r| {
         (&ms[dep[r] * nu..dep[r] * nu + nu], -w[dep[r]])
     });
     clock.lap(Phase::Load);
