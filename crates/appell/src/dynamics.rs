@@ -588,12 +588,13 @@ where
         }
         let l = d.sqrt();
         a[(j, j)] = l;
+        let r = 1.0 / l;
         for i in j + 1..n {
             let mut s = a[(i, j)];
             for k in 0..j {
                 s -= a[(i, k)] * a[(j, k)];
             }
-            a[(i, j)] = s * (1.0 / l);
+            a[(i, j)] = s * r;
         }
     }
     Some(())

@@ -145,30 +145,42 @@ impl JointKind {
     /// Returns `Err(pitch)` when $|\cos\beta| <$ [`CARDAN_COS_MIN`].
     #[inline]
     pub fn q_dot(&self, q: &[f64], u: &[f64], qdot: &mut [f64]) -> Result<(), f64> {
+        self.q_dot_with(q, u, qdot, |_, x| {
+            let (s, c) = x.sin_cos();
+            [s, c]
+        })
+    }
+
+    /// [`q_dot`](Self::q_dot) with the sines and cosines of the Cardan angles α, β from
+    /// `sin_cos(k, angle)` (`k` = 0 for α, 1 for β; `[sin, cos]`): the positions pass has
+    /// them already.
+    #[inline]
+    pub(crate) fn q_dot_with(
+        &self,
+        q: &[f64],
+        u: &[f64],
+        qdot: &mut [f64],
+        sin_cos: impl Fn(usize, f64) -> [f64; 2],
+    ) -> Result<(), f64> {
         match self {
             Self::Fixed => Ok(()),
             Self::Revolute { .. } | Self::Prismatic { .. } => {
                 qdot[0] = u[0];
                 Ok(())
             }
-            Self::Spherical => cardan_rates(q, u, qdot),
+            Self::Spherical => cardan_rates(sin_cos(0, q[0]), sin_cos(1, q[1]), q[1], u, qdot),
             Self::Free => {
                 qdot[..3].copy_from_slice(&u[..3]);
-                cardan_rates(&q[3..], &u[3..], &mut qdot[3..])
+                let (a, b) = (sin_cos(0, q[3]), sin_cos(1, q[4]));
+                cardan_rates(a, b, q[4], &u[3..], &mut qdot[3..])
             }
         }
     }
 }
 
-fn cardan_rates(q: &[f64], w: &[f64], out: &mut [f64]) -> Result<(), f64> {
-    let (sa, ca) = q[0].sin_cos();
-    let (sb, cb) = q[1].sin_cos();
-    cardan_rates_sc([sa, ca], [sb, cb], q[1], w, out)
-}
-
-/// [`cardan_rates`] from the sines and cosines of α and β (`[sin, cos]`), as the positions
-/// pass has them; `pitch` is β, for the error.
-pub(crate) fn cardan_rates_sc(
+/// The Cardan rates from the sines and cosines of α and β (`[sin, cos]`); `pitch` is β, for
+/// the error.
+fn cardan_rates(
     [sa, ca]: [f64; 2],
     [sb, cb]: [f64; 2],
     pitch: f64,

@@ -244,21 +244,10 @@ impl Model {
                 got: qdot.len(),
             });
         }
-        for b in &self.bodies {
-            let j = &b.joint;
-            let (iq, iu) = (j.q_index, j.u_index);
-            j.kind
-                .q_dot(
-                    &q[iq..iq + j.nq()],
-                    &u[iu..iu + j.nu()],
-                    &mut qdot[iq..iq + j.nq()],
-                )
-                .map_err(|pitch| crate::DynamicsError::CardanSingularity {
-                    joint: j.name.clone(),
-                    pitch,
-                })?;
-        }
-        Ok(())
+        self.q_dot_by(q, u, qdot, |_, _, x| {
+            let (s, c) = x.sin_cos();
+            [s, c]
+        })
     }
 
     /// [`q_dot`](Self::q_dot) at the coordinates `q` of the workspace's current positions
@@ -272,30 +261,35 @@ impl Model {
         u: &[f64],
         qdot: &mut [f64],
     ) -> Result<(), crate::DynamicsError> {
-        for (b, plan) in self.bodies.iter().zip(&self.plan.bodies) {
+        self.q_dot_by(q, u, qdot, |i, k, _| {
+            let a = self.plan.bodies[i].angle + k;
+            [ws.sines[a], ws.cosines[a]]
+        })
+    }
+
+    /// The joints' rates in turn, the Cardan angles' sines and cosines from
+    /// `sin_cos(body, k, angle)`; a singular pitch becomes the error naming the joint.
+    fn q_dot_by(
+        &self,
+        q: &[f64],
+        u: &[f64],
+        qdot: &mut [f64],
+        sin_cos: impl Fn(usize, usize, f64) -> [f64; 2],
+    ) -> Result<(), crate::DynamicsError> {
+        for (i, b) in self.bodies.iter().enumerate() {
             let j = &b.joint;
             let (iq, iu) = (j.q_index, j.u_index);
-            let (w, out) = (&u[iu..iu + j.nu()], &mut qdot[iq..iq + j.nq()]);
-            let a = plan.angle;
-            let sc = |k: usize| [ws.sines[a + k], ws.cosines[a + k]];
-            let rates = match j.kind {
-                JointKind::Fixed => Ok(()),
-                JointKind::Revolute { .. } | JointKind::Prismatic { .. } => {
-                    out[0] = w[0];
-                    Ok(())
-                }
-                JointKind::Spherical => {
-                    crate::joint::cardan_rates_sc(sc(0), sc(1), q[iq + 1], w, out)
-                }
-                JointKind::Free => {
-                    out[..3].copy_from_slice(&w[..3]);
-                    crate::joint::cardan_rates_sc(sc(0), sc(1), q[iq + 4], &w[3..], &mut out[3..])
-                }
-            };
-            rates.map_err(|pitch| crate::DynamicsError::CardanSingularity {
-                joint: j.name.clone(),
-                pitch,
-            })?;
+            j.kind
+                .q_dot_with(
+                    &q[iq..iq + j.nq()],
+                    &u[iu..iu + j.nu()],
+                    &mut qdot[iq..iq + j.nq()],
+                    |k, x| sin_cos(i, k, x),
+                )
+                .map_err(|pitch| crate::DynamicsError::CardanSingularity {
+                    joint: j.name.clone(),
+                    pitch,
+                })?;
         }
         Ok(())
     }
