@@ -219,12 +219,16 @@ impl CellPosition {
         let (periods, r) = if u < nf {
             (0.0, u)
         } else {
-            let periods = (u / nf).floor();
-            (periods, u - periods * nf)
+            // The remainder is exact (fmod), so it lies in [0, n) however large u is; u -
+            // floor(u / n) n would lose every digit beyond about 2^52 / n periods and could
+            // fall outside the table. Below that both give the same bits.
+            let r = u % nf;
+            (((u - r) / nf).round(), r)
         };
         // Through i64, not usize: converting between f64 and u64 takes a dozen instructions
-        // without AVX-512, between f64 and i64 one (tables have at most 2^22 cells).
-        let i = (r as i64).min(n as i64 - 1);
+        // without AVX-512, between f64 and i64 one (tables have at most 2^22 cells); NaN
+        // gives 0.
+        let i = (r as i64).clamp(0, n as i64 - 1);
         Self {
             periods,
             i: i as usize,

@@ -424,4 +424,32 @@ mod tests {
         let other = stretch.tabulated(-5.0..60.0, 0.005).unwrap();
         assert!(TablePair::new(table.left(), other.right()).is_none());
     }
+
+    /// Means over intervals of 1e20 m and more on a periodic table (a contact patch given an
+    /// absurd length) stay finite and inside the profile's range instead of indexing outside
+    /// the table: far beyond the first period the position within the period has lost its
+    /// digits (found by `--set tractor.tyre.patch_length=1e24` on the ploughed field).
+    #[test]
+    fn means_over_huge_intervals_stay_in_the_table() {
+        for field in [PaperField::Ploughed, PaperField::Seedbed] {
+            let periodic = field
+                .two_track(1.86)
+                .unwrap()
+                .tabulated_periodic(PERIOD, 0.004)
+                .unwrap();
+            let pair = TablePair::new(periodic.left(), periodic.right()).expect("one grid");
+            let bound = 1.0; // |h| is a few centimetres on both fields
+            for j in 0..400 {
+                let len = 10f64.powf(18.0 + 0.033 * j as f64);
+                for a in [-0.5 * len + 3.1, -0.45 * len, -3.7, 0.0, 12.5] {
+                    let means = pair.interval_means(a, a + len).expect("periodic table");
+                    let single = periodic.left().interval_mean(a, a + len);
+                    for (h, g) in means.into_iter().chain([single]) {
+                        assert!(h.is_finite() && h.abs() < bound, "{len} {a}: {h}");
+                        assert!(g.is_finite(), "{len} {a}: {g}");
+                    }
+                }
+            }
+        }
+    }
 }
