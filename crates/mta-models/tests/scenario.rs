@@ -24,6 +24,14 @@ fn load_str(text: &str, overrides: &[&str]) -> Result<ResolvedScenario, Scenario
     Scenario::load_str(text, Path::new("test.toml"), Path::new("."), overrides)
 }
 
+/// The error of loading the shipped scenario `name` with `overrides`.
+fn load_err(name: &str, overrides: &[&str]) -> ScenarioError {
+    match load(name, overrides) {
+        Ok(_) => panic!("accepted: {name} {overrides:?}"),
+        Err(e) => e,
+    }
+}
+
 fn err(text: &str, overrides: &[&str]) -> ScenarioError {
     match load_str(text, overrides) {
         Ok(_) => panic!("accepted: {text} {overrides:?}"),
@@ -514,4 +522,267 @@ fn headline_of_synthetic_signals() {
     assert!((h.liftoff_time - 36.0 / fs).abs() < 1e-12);
     assert!((h.tyre_force_max.unwrap() - (4e8f64 + 1e6).sqrt()).abs() < 1e-6);
     assert!((h.wheels["fl"].slip_mean.unwrap() - 0.05).abs() < 1e-12);
+}
+
+#[test]
+fn an_inline_table_override_merges_into_the_table() {
+    let file = "[run]\nduration = 1\nspeed = 2.8\n\
+                [tractor]\ngovernor_gain = 10\ntyre.stiffness = 5e5\ntyre.damping = 900\n";
+    // Each inline table resolves exactly as the dotted overrides of its leaves.
+    for (inline, dotted) in [
+        (&["run={speed=3.0}"][..], &["run.speed=3.0"][..]),
+        (
+            &["tractor={governor_gain=1000}"],
+            &["tractor.governor_gain=1000"],
+        ),
+        (
+            &["tractor={tyre={damping=100}, wheel={mass=300}}"],
+            &["tractor.tyre.damping=100", "tractor.wheel.mass=300"],
+        ),
+        (
+            &["tractor.tyre={damping=100}"],
+            &["tractor.tyre.damping=100"],
+        ),
+        (&["sower={rows=6}"], &["sower.rows=6"]),
+        // A changed `model` tag still replaces the preset's table.
+        (
+            &["tractor.tyre.rolling={model=\"smooth\", mu0=0.12, v_max=0.5}"],
+            &[
+                "tractor.tyre.rolling.model=smooth",
+                "tractor.tyre.rolling.mu0=0.12",
+                "tractor.tyre.rolling.v_max=0.5",
+            ],
+        ),
+        (&["run={}"], &[]),
+    ] {
+        let a = load_str(file, inline).unwrap_or_else(|e| panic!("{inline:?}: {e}"));
+        let b = load_str(file, dotted).unwrap();
+        assert_eq!(a.run, b.run, "{inline:?}");
+        assert_eq!(a.tractor, b.tractor, "{inline:?}");
+        assert_eq!(a.sower, b.sower, "{inline:?}");
+        assert_eq!(a.table(), b.table(), "{inline:?}");
+    }
+    // The file's keys beside the overridden one stay.
+    let s = load_str(file, &["run={speed=3.0}", "tractor={governor_gain=1000}"]).unwrap();
+    assert_eq!(s.run.speed, 3.0);
+    assert_eq!(s.run.duration, 1.0);
+    assert_eq!(s.tractor.governor_gain, 1000.0);
+    assert_eq!(s.tractor.tyre.stiffness, 5e5);
+    assert_eq!(s.tractor.tyre.damping, 900.0);
+    assert_eq!(s.to_json()["run"]["duration"], 1.0);
+    assert_eq!(s.to_json()["tractor"]["tyre"]["stiffness"], 5e5);
+    let again = load_str(&s.resolved_toml(), &NO).unwrap();
+    assert_eq!(again.table(), s.table());
+    // An inline table naming another variant of a table the file wrote replaces the file's
+    // variant (its keys would be unknown to the new one); the same variant merges.
+    let tagged = "[tractor.tyre.rolling]\nmodel = \"constant\"\nmu = 0.12\n";
+    let s = load_str(
+        tagged,
+        &["tractor.tyre.rolling={model=\"smooth\", mu0=0.1, v_max=0.5}"],
+    )
+    .unwrap();
+    assert_eq!(
+        s.to_json()["tractor"]["tyre"]["rolling"],
+        serde_json::json!({"model": "smooth", "mu0": 0.1, "v_max": 0.5})
+    );
+    let s = load_str(
+        tagged,
+        &["tractor.tyre.rolling={model=\"constant\", mu=0.2}"],
+    )
+    .unwrap();
+    assert_eq!(s.to_json()["tractor"]["tyre"]["rolling"]["mu"], 0.2);
+
+    // Errors inside an inline table name the leaf and say `--set`; the file's own keys
+    // beside it are still the file's.
+    let e = err(file, &["run={duration=-1}"]);
+    assert!(
+        matches!(
+            &e,
+            ScenarioError::Invalid {
+                origin: Origin::Override,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert_key(&e, "run.duration");
+    let e = err("[run]\nduration = -1\n", &["run={speed=3.0}"]);
+    assert!(
+        matches!(
+            &e,
+            ScenarioError::Invalid {
+                origin: Origin::File,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert_key(&e, "run.duration");
+    let e = err(file, &["tractor={wheels={mass=3}}"]);
+    assert!(
+        matches!(
+            &e,
+            ScenarioError::UnknownKey {
+                origin: Origin::Override,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert_key(&e, "tractor.wheels");
+    // A scalar on the way, as for `run.duration.x=1`.
+    assert_key(&err(file, &["run={duration={x=1}}"]), "run.duration");
+    assert_key(&err(file, &["run.duration.x=1"]), "run.duration");
+}
+
+/// A contact patch longer than the tyre's diameter is refused, naming the key (a patch of
+/// 1e24 m once reached the terrain table's lookup and indexed outside it).
+#[test]
+fn a_contact_patch_longer_than_the_tyre_is_refused() {
+    for key in ["tractor.tyre.patch_length", "sower.tyre.patch_length"] {
+        let radius = if key.starts_with("tractor") {
+            TractorParams::khtz_242k().tyre.free_radius
+        } else {
+            SowerParams::vega_8_profi().tyre.free_radius
+        };
+        let at = |x: f64| format!("{key}={x}");
+        assert!(
+            load("assembly-ploughed.toml", &[&at(2.0 * radius)]).is_ok(),
+            "{key}"
+        );
+        for bad in [2.0 * radius * 1.001, 1e24] {
+            let e = load_err("assembly-ploughed.toml", &[&at(bad)]);
+            assert_key(&e, key);
+            assert!(e.to_string().contains("(from --set)"), "{e}");
+        }
+    }
+}
+
+#[test]
+fn wheel_inertias_violating_the_triangle_inequality_are_named() {
+    for (set, key) in [
+        (
+            "tractor.wheel.spin_inertia=100",
+            "tractor.wheel.spin_inertia",
+        ),
+        (
+            "sower.wheel.diametral_inertia=1",
+            "sower.wheel.diametral_inertia",
+        ),
+        (
+            "tractor.wheel={diametral_inertia=20}",
+            "tractor.wheel.diametral_inertia",
+        ),
+    ] {
+        let e = load_err("tractor-seedbed.toml", &[set]);
+        assert!(
+            matches!(
+                &e,
+                ScenarioError::Invalid {
+                    origin: Origin::Override,
+                    ..
+                }
+            ),
+            "{set}: {e}"
+        );
+        assert_key(&e, key);
+        assert!(e.to_string().contains("triangle inequality"), "{e}");
+        assert!(e.to_string().ends_with(" (from --set)"), "{e}");
+    }
+    let e = err("[tractor]\nwheel.spin_inertia = 100\n", &NO);
+    assert!(
+        matches!(
+            &e,
+            ScenarioError::Invalid {
+                origin: Origin::File,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert_key(&e, "tractor.wheel.spin_inertia");
+    // At the bound (spin = 2 × diametral = 70 kg m²) the scenario resolves and builds.
+    let s = load("tractor-seedbed.toml", &["tractor.wheel.spin_inertia=70"]).unwrap();
+    s.assembly().unwrap();
+}
+
+#[test]
+fn terrain_and_array_element_errors_from_set_say_so() {
+    for (sets, key) in [
+        (&["field.track=-1"][..], "field.track"),
+        (&["field.kind=flat", "field.height=nan"], "field.height"),
+        (
+            &["field.kind=iso8608", "field.class=C", "field.length=-1"],
+            "field.length",
+        ),
+        (
+            &["field.kind=iso8608", "field.class=C", "field.n_min=-1"],
+            "field.n_min",
+        ),
+        (
+            &["field.kind=iso8608", "field.class=C", "field.correlation=2"],
+            "field.correlation",
+        ),
+        (
+            &["field.kind=iso8608", "field.class=C", "field.spacing=-1"],
+            "field.spacing",
+        ),
+        (&["field.kind=iso8608", "field.class=Z"], "field.class"),
+    ] {
+        let e = load_err("tractor-seedbed.toml", sets);
+        assert!(
+            matches!(
+                &e,
+                ScenarioError::Terrain {
+                    origin: Origin::Override,
+                    ..
+                }
+            ),
+            "{sets:?}: {e}"
+        );
+        assert_key(&e, key);
+        assert!(e.to_string().ends_with(" (from --set)"), "{e}");
+    }
+    // The same value in the file is the file's.
+    let e = err("[field]\nkind = \"paper-seedbed\"\ntrack = -1\n", &NO);
+    assert!(
+        matches!(
+            &e,
+            ScenarioError::Terrain {
+                origin: Origin::File,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(!e.to_string().contains("--set"), "{e}");
+
+    // An array element.
+    let e = load_err(
+        "tractor-seedbed.toml",
+        &["tractor.front.inertia=[\"a\",1,1]"],
+    );
+    assert!(
+        matches!(
+            &e,
+            ScenarioError::WrongType {
+                origin: Origin::Override,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert_key(&e, "tractor.front.inertia[0]");
+    assert!(e.to_string().ends_with(" (from --set)"), "{e}");
+    let e = err("[tractor]\nfront.inertia = [\"a\", 1, 1]\n", &NO);
+    assert!(
+        matches!(
+            &e,
+            ScenarioError::WrongType {
+                origin: Origin::File,
+                ..
+            }
+        ),
+        "{e}"
+    );
 }

@@ -159,7 +159,7 @@ pub enum ScenarioError {
         origin: Origin,
     },
     /// The field could not be built (bad parameter, unreadable or malformed CSV profile).
-    #[error("{}: {key}: {}", file.display(), super::merge::escape_control(&source.to_string()))]
+    #[error("{}: {key}: {}{origin}", file.display(), super::merge::escape_control(&source.to_string()))]
     Terrain {
         /// The file.
         file: PathBuf,
@@ -167,6 +167,8 @@ pub enum ScenarioError {
         key: String,
         /// The terrain's error.
         source: Box<TerrainError>,
+        /// File or override.
+        origin: Origin,
     },
 }
 

@@ -17,15 +17,13 @@ pub(crate) struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    /// Whether `key` (or a table above it, or a key below it) was set by an override.
+    /// Whether `key` (or a table above it, or a key below it) was set by an override. An
+    /// array element `key[i]` counts as below `key`.
     pub fn origin(&self, key: &str) -> Origin {
-        let hit = self.overridden.iter().any(|o| {
-            o == key
-                || key
-                    .strip_prefix(o.as_str())
-                    .is_some_and(|r| r.starts_with('.'))
-                || o.strip_prefix(key).is_some_and(|r| r.starts_with('.'))
-        });
+        let hit = self
+            .overridden
+            .iter()
+            .any(|o| within(key, o) || within(o, key));
         if hit { Origin::Override } else { Origin::File }
     }
     pub fn unknown(&self, key: String) -> ScenarioError {
@@ -61,6 +59,12 @@ impl Ctx<'_> {
             key: escape_control(&key),
         }
     }
+}
+
+/// Whether the dotted key `key` is `top` or lies below it (`top.x`, `top[0]`).
+fn within(key: &str, top: &str) -> bool {
+    key.strip_prefix(top)
+        .is_some_and(|r| r.is_empty() || r.starts_with(['.', '[']))
 }
 
 /// `message` on one line (any control character left, such as a lone `\r` in a quoted
@@ -336,7 +340,8 @@ pub(crate) fn parse_override(arg: &str) -> Result<(Vec<String>, Value), Scenario
     ))
 }
 
-/// Applies overrides to the whole scenario table; returns their dotted keys.
+/// Applies overrides to the whole scenario table; returns their dotted keys (the key of
+/// every value written, so an inline table's leaves rather than the table).
 pub(crate) fn apply_overrides(
     file: &Path,
     table: &mut Table,
@@ -344,25 +349,84 @@ pub(crate) fn apply_overrides(
 ) -> Result<BTreeSet<String>, ScenarioError> {
     let mut keys = BTreeSet::new();
     for (path, value) in overrides {
-        // A scalar on the way must not be silently replaced by a table.
-        let mut t: &Table = table;
-        for (i, k) in path[..path.len() - 1].iter().enumerate() {
-            match t.get(k) {
-                Some(Value::Table(sub)) => t = sub,
-                Some(other) => {
-                    return Err(ScenarioError::WrongType {
-                        file: file.to_path_buf(),
-                        key: path[..=i].join("."),
-                        expected: "a table",
-                        found: describe(other),
-                        origin: Origin::Override,
-                    });
-                }
-                None => break,
-            }
-        }
-        set_path(table, path, value.clone());
-        keys.insert(path.join("."));
+        apply_override(file, table, &mut path.clone(), value, &mut keys)?;
     }
     Ok(keys)
+}
+
+/// Writes one override at `path` of `table`. A non-empty inline table merges into what is
+/// there key by key, exactly as the dotted overrides of its values would (`run={speed=3}` is
+/// `run.speed=3`), unless it names another variant of a tagged table (a `model` other than
+/// the one there), whose keys then replace the old variant's; an empty one over a table
+/// changes nothing; any other value replaces what is at `path`.
+fn apply_override(
+    file: &Path,
+    table: &mut Table,
+    path: &mut Vec<String>,
+    value: &Value,
+    keys: &mut BTreeSet<String>,
+) -> Result<(), ScenarioError> {
+    if let Value::Table(t) = value
+        && !t.is_empty()
+    {
+        let existing = path
+            .iter()
+            .try_fold(&*table, |t, k| t.get(k).and_then(Value::as_table));
+        let tag = |t: &Table| t.get("model").cloned();
+        if let Some(old) = existing
+            && tag(t).is_some()
+            && tag(old).is_some()
+            && tag(t) != tag(old)
+        {
+            set_path(table, path, value.clone());
+            leaf_keys(path, value, keys);
+            return Ok(());
+        }
+        for (k, v) in t {
+            path.push(k.clone());
+            apply_override(file, table, path, v, keys)?;
+            path.pop();
+        }
+        return Ok(());
+    }
+    // A scalar on the way must not be silently replaced by a table.
+    let (last, init) = path.split_last().expect("non-empty path");
+    let mut t: Option<&Table> = Some(table);
+    for (i, k) in init.iter().enumerate() {
+        t = match t.and_then(|t| t.get(k)) {
+            Some(Value::Table(sub)) => Some(sub),
+            Some(other) => {
+                return Err(ScenarioError::WrongType {
+                    file: file.to_path_buf(),
+                    key: path[..=i].join("."),
+                    expected: "a table",
+                    found: describe(other),
+                    origin: Origin::Override,
+                });
+            }
+            None => None,
+        };
+    }
+    if value.is_table() && matches!(t.and_then(|t| t.get(last)), Some(Value::Table(_))) {
+        return Ok(());
+    }
+    set_path(table, path, value.clone());
+    keys.insert(path.join("."));
+    Ok(())
+}
+
+/// The dotted keys of `value`'s leaves below `path` into `keys`.
+fn leaf_keys(path: &mut Vec<String>, value: &Value, keys: &mut BTreeSet<String>) {
+    match value {
+        Value::Table(t) if !t.is_empty() => {
+            for (k, v) in t {
+                path.push(k.clone());
+                leaf_keys(path, v, keys);
+                path.pop();
+            }
+        }
+        _ => {
+            keys.insert(path.join("."));
+        }
+    }
 }

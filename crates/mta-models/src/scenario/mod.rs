@@ -21,8 +21,10 @@
 //! # How a file is resolved
 //!
 //! 1. The file is parsed as a TOML table; every `--set path.to.key=value` override is written
-//!    into it (the value parsed as a TOML value — number, boolean, quoted string, array —
-//!    or else taken as a bare string).
+//!    into it (the value parsed as a TOML value — number, boolean, quoted string, array,
+//!    inline table — or else taken as a bare string). An inline table merges into the table
+//!    at its key as the dotted overrides of its values would (`run={speed=3}` is
+//!    `run.speed=3`); any other value replaces the one at its key.
 //! 2. Each section starts from a reference table: `tractor` and `sower` from their preset's
 //!    serialized form ([`TractorParams`], [`SowerParams`]), `run` from [`RunSection::default`],
 //!    `field` from the defaults of its `kind` (with `track` defaulting to the tractor's
@@ -598,6 +600,7 @@ fn terrain_error(ctx: &Ctx<'_>, cfg: &TerrainConfig, source: TerrainError) -> Sc
     };
     ScenarioError::Terrain {
         file: ctx.file.to_path_buf(),
+        origin: ctx.origin(&key),
         key,
         source: Box::new(source),
     }

@@ -1,7 +1,9 @@
 //! Physical checks of the typed parameters, each naming its scenario key.
 
+use appell::{Inertia, InertiaViolation, Vec3};
+
 use super::RunSection;
-use super::error::ScenarioError;
+use super::error::{Origin, ScenarioError};
 use super::merge::Ctx;
 use crate::params::{BodyParams, SowerParams, TractorParams, WheelParams};
 use crate::soil::SoilParams;
@@ -15,6 +17,14 @@ pub const MAX_ARTICULATION: f64 = std::f64::consts::PI / 6.0;
 pub const MAX_SPEED: f64 = 100.0;
 
 type R = Result<(), ScenarioError>;
+
+/// Whether positive principal moments `m` satisfy the triangle inequality, by the model
+/// builder's own check ([`Inertia::validate`], its tolerance included): what passes here
+/// also builds.
+fn triangle(m: [f64; 3]) -> bool {
+    Inertia::diagonal(1.0, Vec3::zeros(), m[0], m[1], m[2]).validate()
+        != Err(InertiaViolation::TriangleInequality)
+}
 
 struct V<'a> {
     ctx: &'a Ctx<'a>,
@@ -73,24 +83,45 @@ impl V<'_> {
         for &j in &b.inertia {
             self.positive("inertia", j)?;
         }
-        let [a, bb, c] = b.inertia;
-        let tol = 1e-9 * (a + bb + c);
-        for (x, y, z) in [(a, bb, c), (bb, c, a), (c, a, bb)] {
-            if x + y + tol < z {
-                return Err(self.ctx.invalid(
-                    self.key("inertia"),
-                    "principal moments must satisfy the triangle inequality (each at most the sum of the other two)",
-                    z,
-                ));
-            }
+        if triangle(b.inertia) {
+            Ok(())
+        } else {
+            Err(self.ctx.invalid(
+                self.key("inertia"),
+                "principal moments must satisfy the triangle inequality (each at most the sum of the other two)",
+                b.inertia.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ))
         }
-        Ok(())
     }
 
     fn wheel(&self, w: &WheelParams) -> R {
         self.positive("mass", w.mass)?;
         self.positive("spin_inertia", w.spin_inertia)?;
-        self.positive("diametral_inertia", w.diametral_inertia)
+        self.positive("diametral_inertia", w.diametral_inertia)?;
+        // The wheel body's principal moments, as the assembly builds them.
+        if triangle([w.diametral_inertia, w.spin_inertia, w.diametral_inertia]) {
+            return Ok(());
+        }
+        // Only `spin_inertia <= 2 diametral_inertia` can fail: name the key that came from
+        // `--set` if only one did, else the spin inertia.
+        let (spin, diametral) = (self.key("spin_inertia"), self.key("diametral_inertia"));
+        Err(
+            if self.ctx.origin(&diametral) == Origin::Override
+                && self.ctx.origin(&spin) == Origin::File
+            {
+                self.ctx.invalid(
+                    diametral,
+                    "must be at least half of spin_inertia (triangle inequality of the principal moments)",
+                    w.diametral_inertia,
+                )
+            } else {
+                self.ctx.invalid(
+                    spin,
+                    "must be at most twice diametral_inertia (triangle inequality of the principal moments)",
+                    w.spin_inertia,
+                )
+            },
+        )
     }
 
     fn magic(&self, m: &MagicFormula) -> R {
@@ -160,6 +191,13 @@ impl V<'_> {
         self.positive("adhesion", t.adhesion)?;
         self.positive("slip_speed", t.slip_speed)?;
         self.non_negative("patch_length", t.patch_length)?;
+        if t.patch_length > 2.0 * t.free_radius {
+            return Err(self.ctx.invalid(
+                self.key("patch_length"),
+                "must be at most the tyre's diameter, 2 free_radius",
+                t.patch_length,
+            ));
+        }
         // The tyre's own check, for anything added to it later.
         t.validate().map_err(|k| {
             self.ctx

@@ -71,7 +71,7 @@ pub struct TyreParams {
     /// Speed below which the slip ratio is regularised, m/s.
     pub slip_speed: f64,
     /// Length of the contact patch over which the tyre envelops the surface, m (0: point
-    /// contact).
+    /// contact; at most the diameter $2 r_k$).
     pub patch_length: f64,
 }
 
@@ -105,7 +105,8 @@ impl TyreParams {
         if !pos(self.slip_speed) {
             return Err("slip_speed");
         }
-        if !(self.patch_length.is_finite() && self.patch_length >= 0.0) {
+        // A contact patch longer than the tyre's diameter is not one.
+        if !(self.patch_length >= 0.0 && self.patch_length <= 2.0 * self.free_radius) {
             return Err("patch_length");
         }
         Ok(())
