@@ -307,14 +307,21 @@ impl Assembly {
             .sower
             .as_ref()
             .map_or(0.0, |s| s.frame.mass + 2.0 * s.wheel.mass);
-        let rr = rolling_coefficient(&t.tyre);
-        let draft = config.sower.as_ref().map_or(0.0, |s| s.soil.draft);
-        // The need is the working speed's: none when the target is standstill, reversed when
-        // the assembly backs up.
+        // The need is the working speed's, as the force elements give it there: the tractor's
+        // four tyres carrying the whole weight, and the openers' draft, both with their
+        // regularisation at creeping speed (a feed-forward of the full values drove a target
+        // of 0.05 m/s at 0.09 m/s); none when the target is standstill, reversed when the
+        // assembly backs up.
         let need = if config.speed == 0.0 {
             0.0
         } else {
-            (rr * (t.total_mass() + sower_mass) * g + draft) * config.speed.signum()
+            let share = (t.total_mass() + sower_mass) * g / TRACTOR_WHEELS.len() as f64;
+            let rolling = -t.tyre.rolling.force(share, config.speed, t.tyre.slip_speed)
+                * TRACTOR_WHEELS.len() as f64;
+            let draft = config.sower.as_ref().map_or(0.0, |s| {
+                s.soil.draft * crate::math::tanh(config.speed / s.soil.draft_speed)
+            });
+            rolling + draft
         };
         let driven: Vec<String> = TRACTOR_WHEELS.iter().map(|w| format!("spin_{w}")).collect();
         let lock = match t.driveline {
@@ -566,13 +573,5 @@ impl Assembly {
         let mut v = vec![self.front, self.rear];
         v.extend(&self.wheels[..4]);
         v
-    }
-}
-
-fn rolling_coefficient(t: &crate::tyre::TyreParams) -> f64 {
-    match t.rolling {
-        crate::tyre::RollingResistance::Constant { mu } => mu,
-        crate::tyre::RollingResistance::Smooth { mu0, .. } => mu0,
-        crate::tyre::RollingResistance::Pressure { a, .. } => a,
     }
 }

@@ -655,6 +655,30 @@ fn profile_induced_frequency_scales_with_speed() {
 // Tyre curves (unit level)
 // ---------------------------------------------------------------------------------------
 
+/// The speed governor holds a creeping target as well as the working speed: its
+/// feed-forward is the resistance at the target, with the rolling resistance's and the draft's
+/// regularisation below about 0.1 m/s (the full values drove a target of 0.05 m/s at 0.09 m/s).
+/// What is left is the proportional governor's steady error, (feed-forward − resistance)/K_p:
+/// the feed-forward puts the whole weight on the tractor's tyres, while the sower's wheels
+/// carry part of it on theirs. Measured: 0.3 % (tractor) and 2.2 % (assembly) at 0.05 m/s,
+/// 0.2 % at 2.8 m/s; the bound is 5 %.
+#[test]
+fn governor_holds_creeping_and_working_speeds() {
+    for sower in [false, true] {
+        for target in [0.05, SPEED] {
+            let (a, s) = build(&config(sower, target), flat());
+            let (cols, rows) = rows(&a, &s, 8.0, 20.0);
+            let (t, vx) = (col(&cols, "t"), col(&cols, "tractor.vx"));
+            let late: Vec<f64> = rows.iter().filter(|r| r[t] >= 4.0).map(|r| r[vx]).collect();
+            let mean = late.iter().sum::<f64>() / late.len() as f64;
+            assert!(
+                (mean / target - 1.0).abs() < 0.05,
+                "sower {sower}, target {target} m/s: mean forward speed {mean} m/s"
+            );
+        }
+    }
+}
+
 #[test]
 fn skid_polynomial_is_monotone_on_0_to_15_percent_and_inverts() {
     let s = SkidPolynomial::default();
