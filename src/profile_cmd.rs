@@ -398,8 +398,25 @@ fn track(h: &[f64], dx: f64, speed: f64) -> Option<(TrackAnalysis, Vec<f64>)> {
 /// Analyses a profile (see the module documentation); `file` names it in the report.
 pub fn analyse(s: &TwoTrackSamples, speed: f64, file: &str) -> Result<Analysis, ProfileError> {
     let n = s.distance.len();
+    if n < 2 || s.left.len() != n || s.right.len() != n {
+        return Err(argument(
+            "FILE",
+            file,
+            "needs at least two rows of distance, left and right",
+        ));
+    }
     let (d0, d1) = (s.distance[0], s.distance[n - 1]);
     let dx = (d1 - d0) / (n - 1) as f64;
+    // Finite distances can still span more than f64 holds (-1e308 to 1e308).
+    if !(dx.is_finite() && dx > 0.0) {
+        return Err(argument(
+            "FILE",
+            file,
+            format!(
+                "distances from {d0:e} to {d1:e}: the span (last - first distance) or the spacing is not finite and positive"
+            ),
+        ));
+    }
     let uniform = s
         .distance
         .windows(2)

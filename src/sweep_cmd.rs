@@ -39,12 +39,20 @@
 //! `run.interrupted`: such a case is run again and is not in `summary.csv`). On SIGINT or
 //! SIGTERM ([`crate::interrupt`]) no further case starts, the running ones stop at their next
 //! sample, `summary.csv` is rewritten with the finished cases and the run ends with
-//! [`SweepError::Interrupted`]; the same command resumes. A `summary.json` written with other overrides (the
-//! sweep file changed) is an error rather than being reused or overwritten. `--shard K/N`
-//! runs only the cases with `index % N == K - 1`.
+//! [`SweepError::Interrupted`]; the same command resumes. A finished case is reused only if it
+//! was run with the same overrides and the same fully resolved scenario (every value used,
+//! `summary.json` "scenario", compared with what the case resolves to now): a `summary.json`
+//! written with other overrides (the sweep file or `--set` changed,
+//! [`SweepError::Output`]) or another resolved scenario (the base scenario file or a preset
+//! changed, [`SweepError::Stale`], naming the first key that differs) is an error before any
+//! case runs, rather than being reused or overwritten; use another `--out`, or delete the
+//! case's folder to run it again. The contents of a CSV field profile are not compared, only
+//! its path. This holds for the finished cases of every shard, as `summary.csv` lists them
+//! all. `--shard K/N` runs only the cases with `index % N == K - 1`.
 //!
-//! Every case is checked (loaded) before any is run; bad input is one error line naming the
-//! file and the key.
+//! Every case is checked (loaded, which also checks its run options with
+//! [`RunOptions::check`](mta_models::run::RunOptions::check)) before any is run; bad input is
+//! one error line naming the file and the key.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -66,7 +74,10 @@ use crate::scenario_cmd::{ScenarioArgs, simulate_scenario};
 pub struct SweepArgs {
     /// The sweep file (`base = "SCENARIO.toml"` and `[parameters]` with lists).
     pub sweep: PathBuf,
-    /// Output directory (created if missing): DIR/summary.csv and DIR/case-NNNN/.
+    /// Output directory (created if missing): DIR/summary.csv and DIR/case-NNNN/. A case
+    /// already finished there is skipped; if it was run with other values than it resolves
+    /// to now (the sweep file, --set or the base scenario changed) the sweep stops with an
+    /// error naming the first key that differs, before running anything.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Cases run at once [default: the available cores].
@@ -139,6 +150,28 @@ pub enum SweepError {
         /// What is wrong.
         message: String,
     },
+    /// A finished case in the output directory was run with another scenario than its
+    /// overrides give now (the base scenario, or a preset, changed since): it is neither
+    /// reused nor overwritten.
+    #[error(
+        "{}: case {index} was run with {} = {}, but the base scenario {} now gives {}; use another --out, or delete {} to run the case again",
+        shown(path),
+        difference.key,
+        difference.then,
+        shown(base),
+        difference.now,
+        shown(path.parent().unwrap_or(Path::new("")))
+    )]
+    Stale {
+        /// The case's `summary.json`.
+        path: PathBuf,
+        /// The case index.
+        index: usize,
+        /// The base scenario.
+        base: PathBuf,
+        /// The first value that differs.
+        difference: Box<Difference>,
+    },
     /// The sweep was interrupted (SIGINT/SIGTERM): the finished cases are in `summary.csv`;
     /// the same command resumes with the others.
     #[error(
@@ -167,6 +200,18 @@ pub enum SweepError {
         /// Its error.
         first: String,
     },
+}
+
+/// The first value that differs between a finished case's scenario and the one it resolves
+/// to now ([`SweepError::Stale`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Difference {
+    /// The dotted scenario key (`tractor.front.mass`).
+    pub key: String,
+    /// Its value in the case's `summary.json` (JSON text; `(absent)`).
+    pub then: String,
+    /// Its value now (JSON text; `(absent)`).
+    pub now: String,
 }
 
 /// What became of a case run now.
@@ -466,6 +511,75 @@ fn read_summary(path: &Path) -> Result<Json, SweepError> {
     })
 }
 
+/// The first dotted key at which the scenario tables `then` and `now` differ, with the value
+/// of each (`None`: absent).
+fn first_difference<'a>(
+    prefix: &str,
+    then: Option<&'a Json>,
+    now: Option<&'a Json>,
+) -> Option<(String, Option<&'a Json>, Option<&'a Json>)> {
+    if let (Some(Json::Object(a)), Some(Json::Object(b))) = (then, now) {
+        let mut keys = a.keys().chain(b.keys().filter(|k| !a.contains_key(*k)));
+        return keys.find_map(|k| {
+            let key = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            first_difference(&key, a.get(k), b.get(k))
+        });
+    }
+    (then != now).then(|| (prefix.to_string(), then, now))
+}
+
+/// Checks that the finished case `c`, whose `summary.json` at `path` is `json`, was run with
+/// its overrides and with the scenario they resolve to now (`now`, as
+/// [`ResolvedScenario::to_json`](mta_models::scenario::ResolvedScenario::to_json)): a
+/// changed sweep file, `--set`, base scenario (or preset) is an error, not a reused result.
+fn check_written(
+    path: &Path,
+    base: &Path,
+    c: &Case,
+    json: &Json,
+    now: &Json,
+) -> Result<(), SweepError> {
+    let written: Vec<String> = json
+        .get("overrides")
+        .and_then(|o| serde_json::from_value(o.clone()).ok())
+        .unwrap_or_default();
+    if written != c.overrides {
+        return Err(SweepError::Output {
+            path: path.to_path_buf(),
+            message: format!(
+                "written for other parameters ({}), not case {} ({}); use another --out",
+                written.join(" "),
+                c.index,
+                c.overrides.join(" ")
+            ),
+        });
+    }
+    // `now` through JSON text, as the summary was: equal values parse to equal numbers.
+    let now: Json = serde_json::to_string(now)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or(Json::Null);
+    let shown_value = |v: Option<&Json>| v.map_or_else(|| "(absent)".to_string(), Json::to_string);
+    if let Some((key, then, now)) = first_difference("", json.get("scenario"), Some(&now)) {
+        let key = if key.is_empty() { "scenario" } else { &key };
+        return Err(SweepError::Stale {
+            path: path.to_path_buf(),
+            index: c.index,
+            base: base.to_path_buf(),
+            difference: Box::new(Difference {
+                key: crate::error::escape_control(key),
+                then: crate::error::escape_control(&shown_value(then)),
+                now: crate::error::escape_control(&shown_value(now)),
+            }),
+        });
+    }
+    Ok(())
+}
+
 /// Runs the sweep (see the module documentation).
 pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
     let started = Instant::now();
@@ -493,44 +607,36 @@ pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
             c
         })
         .collect();
-    // Check every case before running any.
+    // Check every case before running any, and every finished case in DIR against it (all
+    // shards: summary.csv holds them all).
+    let mut finished = vec![false; total];
     for c in &cases {
-        Scenario::load(&sweep.base, &c.overrides).map_err(|source| SweepError::Case {
-            file: sweep.file.clone(),
-            index: c.index,
-            overrides: c.overrides.join(" "),
-            source: Box::new(source),
-        })?;
-    }
-    let selected: Vec<&Case> = cases.iter().filter(|c| c.index % n == k - 1).collect();
-    let mut todo = Vec::new();
-    for c in &selected {
+        // Loading checks the run options too (RunOptions::check, through the scenario's
+        // validation).
+        let resolved =
+            Scenario::load(&sweep.base, &c.overrides).map_err(|source| SweepError::Case {
+                file: sweep.file.clone(),
+                index: c.index,
+                overrides: c.overrides.join(" "),
+                source: Box::new(source),
+            })?;
         let summary = case_dir(&args.out, c.index).join("summary.json");
         if !summary.is_file() {
-            todo.push(*c);
             continue;
         }
         let json = read_summary(&summary)?;
         if was_interrupted(&json) {
-            todo.push(*c);
             continue;
         }
-        let written: Vec<String> = json
-            .get("overrides")
-            .and_then(|o| serde_json::from_value(o.clone()).ok())
-            .unwrap_or_default();
-        if written != c.overrides {
-            return Err(SweepError::Output {
-                path: summary,
-                message: format!(
-                    "written for other parameters ({}), not case {} ({}); use another --out",
-                    written.join(" "),
-                    c.index,
-                    c.overrides.join(" ")
-                ),
-            });
-        }
+        check_written(&summary, &sweep.base, c, &json, &resolved.to_json())?;
+        finished[c.index] = true;
     }
+    let selected: Vec<&Case> = cases.iter().filter(|c| c.index % n == k - 1).collect();
+    let todo: Vec<&Case> = selected
+        .iter()
+        .copied()
+        .filter(|c| !finished[c.index])
+        .collect();
     let skipped = selected.len() - todo.len();
     std::fs::create_dir_all(&args.out).map_err(|e| SweepError::Output {
         path: args.out.clone(),

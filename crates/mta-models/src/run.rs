@@ -27,6 +27,105 @@ pub struct RunOptions {
     pub max_step: f64,
 }
 
+/// Largest number of output samples of a run, `duration × sample_rate`: 10⁸ rows of the
+/// assembly's time series are already tens of gigabytes of CSV.
+pub const MAX_SAMPLES: f64 = 1e8;
+
+/// A run option outside its range ([`RunOptions::check`]): the scenario key (`run.rtol`),
+/// the rule it breaks and the value given.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error("{key}: {reason}, got {}", short(*value))]
+pub struct InvalidRunOption {
+    /// The scenario key, `run.` included.
+    pub key: &'static str,
+    /// The rule (`must be below 1`, ...).
+    pub reason: &'static str,
+    /// `key` and `reason` as one phrase, `run.rtol (must be below 1)`: the name of the
+    /// [`IntegrateError::InvalidSetting`] that [`run`] returns.
+    pub setting: &'static str,
+    /// The value given (for the sample count: `duration × sample_rate`).
+    pub value: f64,
+}
+
+/// `x` as the scenario errors write it: in exponent form when very small or large.
+fn short(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-6..1e16).contains(&a) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}
+
+/// An [`InvalidRunOption`] for `$key` breaking `$reason` with `$value`.
+macro_rules! invalid {
+    ($key:literal, $reason:literal, $value:expr) => {
+        InvalidRunOption {
+            key: $key,
+            reason: $reason,
+            setting: concat!($key, " (", $reason, ")"),
+            value: $value,
+        }
+    };
+}
+
+impl RunOptions {
+    /// Checks the options: `duration`, `sample_rate`, `atol` and `max_step` finite and
+    /// $> 0$, `rtol` in $(0, 1)$ (a relative tolerance of 100 % or more accepts any step, and
+    /// Radau IIA then returns garbage), and at most [`MAX_SAMPLES`] output samples
+    /// (`duration × sample_rate`). [`run`] checks them before it starts.
+    ///
+    /// # Errors
+    /// The first option out of range, named by its scenario key.
+    pub fn check(&self) -> Result<(), InvalidRunOption> {
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        if !positive(self.duration) {
+            return Err(invalid!(
+                "run.duration",
+                "must be finite and positive",
+                self.duration
+            ));
+        }
+        if !positive(self.sample_rate) {
+            return Err(invalid!(
+                "run.sample_rate",
+                "must be finite and positive",
+                self.sample_rate
+            ));
+        }
+        if !(positive(self.rtol) && self.rtol < 1.0) {
+            return Err(invalid!(
+                "run.rtol",
+                "must be positive and below 1",
+                self.rtol
+            ));
+        }
+        if !positive(self.atol) {
+            return Err(invalid!(
+                "run.atol",
+                "must be finite and positive",
+                self.atol
+            ));
+        }
+        if !positive(self.max_step) {
+            return Err(invalid!(
+                "run.max_step",
+                "must be finite and positive",
+                self.max_step
+            ));
+        }
+        let samples = self.duration * self.sample_rate;
+        if samples > MAX_SAMPLES {
+            return Err(invalid!(
+                "run.sample_rate",
+                "run.duration × run.sample_rate (output samples) must be at most 1e8",
+                samples
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Default for RunOptions {
     fn default() -> Self {
         Self {
@@ -42,12 +141,23 @@ impl Default for RunOptions {
 
 /// Simulates the assembly from `state`, calling `on_row(t, values)` with the values of the
 /// [`output::columns`] after `t` at every sample.
+///
+/// # Errors
+/// [`IntegrateError::InvalidSetting`] (named by [`InvalidRunOption::setting`]) for options
+/// that fail [`RunOptions::check`], before anything is computed; otherwise the
+/// integrator's errors.
 pub fn run(
     assembly: &Assembly,
     state: &State,
     options: &RunOptions,
     mut on_row: impl FnMut(f64, &[f64]) -> ControlFlow<()>,
 ) -> Result<RunSummary, IntegrateError<DynamicsError>> {
+    options
+        .check()
+        .map_err(|e| IntegrateError::InvalidSetting {
+            name: e.setting,
+            value: e.value,
+        })?;
     let mut settings = Settings::default()
         .rtol(options.rtol)
         .atol(options.atol)
@@ -76,4 +186,51 @@ pub fn run(
         &sim,
         &mut observer,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with(f: impl FnOnce(&mut RunOptions)) -> Result<(), InvalidRunOption> {
+        let mut o = RunOptions::default();
+        f(&mut o);
+        o.check()
+    }
+
+    #[test]
+    fn run_options_check_bounds_rtol_and_the_sample_count() {
+        assert_eq!(RunOptions::default().check(), Ok(()));
+        assert_eq!(with(|o| o.rtol = 0.5), Ok(()));
+        for rtol in [1.0, 1e30, 0.0, -1e-6, f64::NAN, f64::INFINITY] {
+            let e = with(|o| o.rtol = rtol).unwrap_err();
+            assert_eq!(e.key, "run.rtol", "{rtol}");
+            assert!(e.to_string().starts_with("run.rtol: "), "{e}");
+            assert!(e.setting.contains("below 1"), "{}", e.setting);
+        }
+        let e = with(|o| o.sample_rate = 1e9).unwrap_err();
+        assert_eq!(e.key, "run.sample_rate");
+        assert_eq!(e.value, 2e10);
+        assert!(e.to_string().contains("1e8"), "{e}");
+        // 1e8 samples exactly is allowed; one more is not.
+        assert_eq!(
+            with(|o| {
+                o.duration = 1e6;
+                o.sample_rate = 100.0;
+            }),
+            Ok(())
+        );
+        assert!(with(|o| o.duration = 1e300).is_err());
+        for (key, f) in [
+            (
+                "run.duration",
+                (|o: &mut RunOptions| o.duration = 0.0) as fn(&mut _),
+            ),
+            ("run.sample_rate", |o| o.sample_rate = f64::NAN),
+            ("run.atol", |o| o.atol = -1.0),
+            ("run.max_step", |o| o.max_step = f64::INFINITY),
+        ] {
+            assert_eq!(with(f).unwrap_err().key, key);
+        }
+    }
 }

@@ -280,6 +280,10 @@ pub(crate) fn run(ctx: &Ctx<'_>, r: &RunSection) -> R {
     v.positive("rtol", r.rtol)?;
     v.positive("atol", r.atol)?;
     v.positive("max_step", r.max_step)?;
+    // The run's own bounds (rtol below 1, at most 1e8 output samples), before anything runs.
+    r.options()
+        .check()
+        .map_err(|e| ctx.invalid(e.key.into(), e.reason, e.value))?;
     if let Some(s) = r.settle {
         v.non_negative("settle", s)?;
         if s >= r.duration {

@@ -6,8 +6,9 @@
 //! order; extra columns are ignored; surrounding spaces are trimmed; lines
 //! starting with `#` are comments), then one row per station: the distance
 //! along the track and the heights of the left and right tracks there, all
-//! in metres. Distances must be finite and strictly increasing, heights
-//! finite, and at least two rows are required. Between stations the heights
+//! in metres. Distances must be finite and strictly increasing, with a
+//! finite span (last minus first distance: `-1e308` to `1e308` overflows),
+//! heights finite, and at least two rows are required. Between stations the heights
 //! are linearly interpolated; beyond the first and last station they are
 //! held constant (see [`SampledProfile`]).
 
@@ -50,8 +51,9 @@ impl TwoTrackSamples {
     /// # Errors
     /// [`TerrainError::MissingColumn`], [`TerrainError::NotANumber`],
     /// [`TerrainError::NonFinite`], [`TerrainError::NotIncreasing`],
-    /// [`TerrainError::TooFewRows`] or [`TerrainError::Csv`], each naming
-    /// the file and, where it applies, the line and column.
+    /// [`TerrainError::TooFewRows`] or [`TerrainError::Csv`] (also for a
+    /// distance span that is not finite), each naming the file and, where it
+    /// applies, the line and column.
     pub fn from_reader(reader: impl Read, path: impl AsRef<Path>) -> Result<Self, TerrainError> {
         let path: PathBuf = path.as_ref().to_path_buf();
         let csv_err = |e: csv::Error, path: &PathBuf| TerrainError::Csv {
@@ -76,6 +78,7 @@ impl TwoTrackSamples {
         let cols = [find("distance")?, find("left")?, find("right")?];
         let names = ["distance", "left", "right"];
         let mut out = Self::default();
+        let mut first_line = 0;
         let mut record = csv::StringRecord::new();
         loop {
             match rdr.read_record(&mut record) {
@@ -115,6 +118,23 @@ impl TwoTrackSamples {
                     previous: prev,
                     value: vals[0],
                 });
+            }
+            if let Some(&first) = out.distance.first()
+                && !(vals[0] - first).is_finite()
+            {
+                return Err(TerrainError::Csv {
+                    path: path.clone(),
+                    line: Some(line),
+                    message: format!(
+                        "column {} (`distance`): the span from {} (line {first_line}) to {} is not finite (it overflows f64)",
+                        cols[0] + 1,
+                        short(first),
+                        short(vals[0])
+                    ),
+                });
+            }
+            if out.distance.is_empty() {
+                first_line = line;
             }
             out.distance.push(vals[0]);
             out.left.push(vals[1]);
@@ -310,6 +330,16 @@ pub fn read_two_track_csv(
     track: f64,
 ) -> Result<TwoTrack<SampledProfile, SampledProfile>, TerrainError> {
     TwoTrackSamples::read_csv(path)?.into_two_track(track)
+}
+
+/// `x` in exponent form when very small or large (`1e308`, not 309 digits).
+fn short(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-6..1e16).contains(&a) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
 }
 
 /// A height field seen along the line $y = $ const, as a profile in $x$.

@@ -1,0 +1,112 @@
+//! `mta profile analyse` (and a scenario's CSV field) on a profile whose distances are finite
+//! but whose span is not (`-1e308` to `1e308` overflows): the error says so, not "heights must
+//! be finite".
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use mta::profile_cmd::analyse;
+use mta_models::terrain::TwoTrackSamples;
+
+fn mta(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mta"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("runs")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "mta-cli-profile-span-{}-{name}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn assert_fails(args: &[&str], needles: &[&str]) {
+    let o = mta(args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert!(o.stdout.is_empty(), "{args:?}: nothing on stdout");
+    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    assert!(
+        err.starts_with("mta: ") && !err.contains("panicked"),
+        "{err}"
+    );
+    assert!(!err.contains("heights"), "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: `{n}` not in {err}");
+    }
+}
+
+#[test]
+fn profile_analyse_names_an_infinite_distance_span() {
+    let dir = temp_dir("analyse");
+    for (name, text) in [
+        ("two.csv", "distance,left,right\n-1e308,0,0\n1e308,0,0\n"),
+        // Three rows: the resampling path used to report "3 samples every inf m", exit 0.
+        (
+            "three.csv",
+            "distance,left,right\n-1e308,0,0\n0,0.1,0\n1e308,0,0\n",
+        ),
+    ] {
+        let csv = dir.join(name);
+        std::fs::write(&csv, text).unwrap();
+        let csv = csv.to_str().unwrap();
+        assert_fails(
+            &["profile", "analyse", csv],
+            &[name, "distance", "span", "not finite", "-1e308", "1e308"],
+        );
+        assert_fails(&["profile", "analyse", csv, "--json"], &[name, "span"]);
+    }
+}
+
+#[test]
+fn scenario_csv_field_names_an_infinite_distance_span() {
+    let dir = temp_dir("scenario");
+    std::fs::write(
+        dir.join("big.csv"),
+        "distance,left,right\n-1e308,0,0\n1e308,0,0\n",
+    )
+    .unwrap();
+    let scenario = dir.join("s.toml");
+    std::fs::write(
+        &scenario,
+        "[run]\nduration = 0.2\n[field]\nkind = \"csv\"\npath = \"big.csv\"\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    assert_fails(
+        &[
+            "simulate",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ],
+        &["field.path", "big.csv", "span", "not finite"],
+    );
+    assert!(!out.exists(), "nothing written on bad input");
+}
+
+#[test]
+fn analyse_of_samples_with_an_infinite_span_says_so() {
+    let s = TwoTrackSamples {
+        distance: vec![-1e308, 1e308],
+        left: vec![0.0; 2],
+        right: vec![0.0; 2],
+    };
+    let e = analyse(&s, 2.8, "in-memory").unwrap_err().to_string();
+    assert!(
+        e.contains("span") && e.contains("not finite") && !e.contains("heights"),
+        "{e}"
+    );
+    // Too few samples is an error, not a panic.
+    let e = analyse(&TwoTrackSamples::default(), 2.8, "empty")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("two rows"), "{e}");
+}
