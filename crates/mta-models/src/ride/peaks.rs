@@ -130,24 +130,43 @@ pub fn local_maxima(y: &[f64]) -> Vec<usize> {
 }
 
 /// Prominence of the sample at `p` (see the module documentation); `None`
-/// if `p` is out of range.
+/// if `p` is out of range. (One entry of [`prominences`].)
 pub fn prominence(y: &[f64], p: usize) -> Option<f64> {
-    let h = *y.get(p)?;
-    let mut left_min = h;
-    for &v in y[..p].iter().rev() {
-        if v > h {
-            break;
+    prominences(y).get(p).copied()
+}
+
+/// The prominence of every sample (see the module documentation): its height above the
+/// higher of the lowest points between it and the nearest strictly higher sample on either
+/// side (or the curve's end). In one pass from each end with a stack of the samples not yet
+/// exceeded, each with the minimum since the one below it, so O(n) for any curve (walking
+/// out from every peak took O(n²) on a decaying spectrum, minutes for 10⁶ bins).
+pub fn prominences(y: &[f64]) -> Vec<f64> {
+    let left = lowest_since_higher(y.iter().copied());
+    let mut right = lowest_since_higher(y.iter().rev().copied());
+    right.reverse();
+    y.iter()
+        .zip(left.iter().zip(&right))
+        .map(|(&h, (&l, &r))| h - l.max(r))
+        .collect()
+}
+
+/// For each sample of `y` in turn, the minimum of it and the samples before it back to the
+/// nearest strictly higher one (exclusive), or to the start.
+fn lowest_since_higher(y: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut stack: Vec<(f64, f64)> = Vec::new();
+    y.map(|h| {
+        let mut low = h;
+        while let Some(&(v, since)) = stack.last() {
+            if v > h {
+                break;
+            }
+            low = low.min(since);
+            stack.pop();
         }
-        left_min = left_min.min(v);
-    }
-    let mut right_min = h;
-    for &v in &y[p + 1..] {
-        if v > h {
-            break;
-        }
-        right_min = right_min.min(v);
-    }
-    Some(h - left_min.max(right_min))
+        stack.push((h, low));
+        low
+    })
+    .collect()
 }
 
 /// Vertex offset (in samples, within ±½) and height of the parabola through
@@ -193,11 +212,12 @@ fn refine(freq: &[f64], y: &[f64], i: usize, how: Interpolation) -> (f64, f64) {
 pub fn find_peaks(freq: &[f64], y: &[f64], settings: &PeakSettings) -> Result<Vec<Peak>> {
     check_curve(freq, y)?;
     let mut out = Vec::new();
+    let proms = prominences(y);
     for i in local_maxima(y) {
         if settings.min_height.is_some_and(|h| y[i] < h) {
             continue;
         }
-        let prom = prominence(y, i).unwrap_or(0.0);
+        let prom = proms[i];
         if settings.min_prominence.is_some_and(|p| prom < p) {
             continue;
         }
@@ -252,6 +272,44 @@ pub fn highest_peaks(freq: &[f64], y: &[f64], n: usize, f_min: f64) -> Result<Ve
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The stack pass gives the walk-out definition's prominence at every sample, on curves
+    /// with plateaus, ties and long decays.
+    #[test]
+    fn prominences_equal_the_walk_out_definition() {
+        let walk = |y: &[f64], p: usize| {
+            let h = y[p];
+            let lowest = |it: &mut dyn Iterator<Item = &f64>| {
+                let mut m = h;
+                for &v in it {
+                    if v > h {
+                        break;
+                    }
+                    m = m.min(v);
+                }
+                m
+            };
+            h - lowest(&mut y[..p].iter().rev()).max(lowest(&mut y[p + 1..].iter()))
+        };
+        let mut seed = 12345u64;
+        for len in [1, 2, 3, 10, 200] {
+            // Three levels without the decay: ties and plateaus; with it: long decays.
+            for (levels, decay) in [(3u64, 0.0), (3, 1.0), (1000, 1.0), (1000, 1e4)] {
+                let y: Vec<f64> = (0..len)
+                    .map(|i| {
+                        seed = seed
+                            .wrapping_mul(6364136223846793005)
+                            .wrapping_add(1442695040888963407);
+                        ((seed >> 33) % levels) as f64 + decay / (1.0 + i as f64)
+                    })
+                    .collect();
+                let all = prominences(&y);
+                for p in 0..len {
+                    assert_eq!(all[p], walk(&y, p), "{y:?} at {p}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn maxima_plateaus_and_prominence() {
