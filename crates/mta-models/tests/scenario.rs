@@ -635,6 +635,22 @@ fn an_inline_table_override_merges_into_the_table() {
     assert_key(&err(file, &["run.duration.x=1"]), "run.duration");
 }
 
+/// A field key that only the overridden `field.kind` requires is reported as missing with
+/// the tag of the kind's origin.
+#[test]
+fn a_key_required_by_an_overridden_field_kind_says_so() {
+    for (kind, key) in [("iso8608", "field.class"), ("csv", "field.path")] {
+        let e = load_err("tractor-seedbed.toml", &[&format!("field.kind={kind}")]);
+        assert_key(&e, key);
+        let line = e.to_string();
+        assert!(line.contains(&format!("field.kind = {kind}")), "{line}");
+        assert!(line.ends_with("(from --set)"), "{line}");
+        let e = err(&format!("[field]\nkind = \"{kind}\"\n"), &NO);
+        assert_key(&e, key);
+        assert!(!e.to_string().contains("(from --set)"), "{e}");
+    }
+}
+
 /// A contact patch longer than the tyre's diameter is refused, naming the key (a patch of
 /// 1e24 m once reached the terrain table's lookup and indexed outside it).
 #[test]

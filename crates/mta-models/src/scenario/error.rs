@@ -83,7 +83,7 @@ pub enum ScenarioError {
         origin: Origin,
     },
     /// A required key is absent.
-    #[error("{}: {key}: missing ({reason})", file.display())]
+    #[error("{}: {key}: missing ({reason}){origin}", file.display())]
     Missing {
         /// The file.
         file: PathBuf,
@@ -91,6 +91,8 @@ pub enum ScenarioError {
         key: String,
         /// Why it is required.
         reason: &'static str,
+        /// Where the key that requires it was set (`field.kind` for a field's keys).
+        origin: Origin,
     },
     /// A value outside its physical range.
     #[error("{}: {key}: {reason}, got {}{origin}", file.display(), short(*value))]

@@ -530,6 +530,7 @@ fn field(
                 file: ctx.file.to_path_buf(),
                 key: "field.kind".into(),
                 reason: "one of flat, paper-seedbed, paper-ploughed, iso8608, csv",
+                origin: Origin::File,
             });
         }
         Some(Value::String(s)) => s.clone(),
@@ -562,8 +563,14 @@ fn field(
         },
     };
     let required: &[(&str, &str)] = match kind.as_str() {
-        "iso8608" => &[("class", "the ISO 8608 class, A ... H")],
-        "csv" => &[("path", "the profile file, columns distance,left,right")],
+        "iso8608" => &[(
+            "class",
+            "the ISO 8608 class, A ... H, which field.kind = iso8608 needs",
+        )],
+        "csv" => &[(
+            "path",
+            "the profile file, columns distance,left,right, which field.kind = csv needs",
+        )],
         _ => &[],
     };
     for (k, reason) in required {
@@ -572,6 +579,7 @@ fn field(
                 file: ctx.file.to_path_buf(),
                 key: join("field", k),
                 reason,
+                origin: ctx.origin("field.kind"),
             });
         }
     }
