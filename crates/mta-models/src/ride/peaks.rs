@@ -304,8 +304,8 @@ mod tests {
                     })
                     .collect();
                 let all = prominences(&y);
-                for p in 0..len {
-                    assert_eq!(all[p], walk(&y, p), "{y:?} at {p}");
+                for (p, &prom) in all.iter().enumerate() {
+                    assert_eq!(prom, walk(&y, p), "{y:?} at {p}");
                 }
             }
         }
