@@ -1,25 +1,13 @@
 //! `mta profile generate` / `mta profile analyse`: the round trip recovers the paper fields'
 //! statistics (MODELS.md §2) and the class of an ISO 8608 profile; errors are one line, exit 2.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::{mta, temp_dir};
+
+use std::path::Path;
 
 use serde_json::Value;
-
-fn mta(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mta"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("runs")
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mta-cli-profile-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn ok(args: &[&str]) -> String {
     let o = mta(args);
@@ -47,7 +35,7 @@ fn within(x: f64, target: f64, tol: f64, what: &str) {
 
 #[test]
 fn paper_fields_round_trip_within_5_percent() {
-    let dir = temp_dir("paper");
+    let dir = temp_dir("cli-profile", "paper");
     // MODELS.md §2: range, median, standard deviation.
     for (kind, range, median, std) in [
         ("paper-ploughed", 0.135, 0.0503, 0.03),
@@ -94,7 +82,7 @@ fn paper_fields_round_trip_within_5_percent() {
 
 #[test]
 fn iso8608_class_is_recovered_and_plotted() {
-    let dir = temp_dir("iso");
+    let dir = temp_dir("cli-profile", "iso");
     for (class, seed) in [("C", "1"), ("E", "7")] {
         let csv = dir.join(format!("{class}.csv"));
         ok(&[
@@ -136,7 +124,7 @@ fn iso8608_class_is_recovered_and_plotted() {
 
 #[test]
 fn bad_input_is_one_line_exit_2() {
-    let dir = temp_dir("bad");
+    let dir = temp_dir("cli-profile", "bad");
     let out = dir.join("x.csv");
     let out = out.to_str().unwrap();
     for (args, needle) in [

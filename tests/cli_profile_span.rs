@@ -2,49 +2,24 @@
 //! but whose span is not (`-1e308` to `1e308` overflows): the error says so, not "heights must
 //! be finite".
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
+
+use common::{assert_refusal, mta, temp_dir};
 
 use mta::profile_cmd::analyse;
 use mta_models::terrain::TwoTrackSamples;
 
-fn mta(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mta"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("runs")
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "mta-cli-profile-span-{}-{name}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
+/// Refused with one line naming `needles`, and not as a matter of the heights.
 fn assert_fails(args: &[&str], needles: &[&str]) {
     let o = mta(args);
+    assert_refusal(args, &o, needles);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-    assert!(o.stdout.is_empty(), "{args:?}: nothing on stdout");
-    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
-    assert!(
-        err.starts_with("mta: ") && !err.contains("panicked"),
-        "{err}"
-    );
     assert!(!err.contains("heights"), "{args:?}: {err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: `{n}` not in {err}");
-    }
 }
 
 #[test]
 fn profile_analyse_names_an_infinite_distance_span() {
-    let dir = temp_dir("analyse");
+    let dir = temp_dir("cli-profile-span", "analyse");
     for (name, text) in [
         ("two.csv", "distance,left,right\n-1e308,0,0\n1e308,0,0\n"),
         // Three rows: the resampling path used to report "3 samples every inf m", exit 0.
@@ -66,7 +41,7 @@ fn profile_analyse_names_an_infinite_distance_span() {
 
 #[test]
 fn scenario_csv_field_names_an_infinite_distance_span() {
-    let dir = temp_dir("scenario");
+    let dir = temp_dir("cli-profile-span", "scenario");
     std::fs::write(
         dir.join("big.csv"),
         "distance,left,right\n-1e308,0,0\n1e308,0,0\n",

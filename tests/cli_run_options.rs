@@ -2,78 +2,43 @@
 //! 1e8 output samples are refused (exit 2, one line naming the key) instead of giving garbage
 //! or writing gigabytes.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+mod common;
 
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mta-cli-run-options-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use std::path::Path;
+use std::process::Output;
 
-fn args<'a>(out: &'a str, sets: &[&'a str]) -> Vec<&'a str> {
+use common::{assert_refusal, mta_watched, temp_dir};
+
+/// `mta simulate scenarios/tractor-seedbed.toml --out OUT` with `sets`, stopped if it runs on
+/// ([`mta_watched`] on its `timeseries.csv`).
+fn simulate(out: &Path, sets: &[&str]) -> Option<Output> {
+    let out_s = out.to_str().unwrap();
     let mut args = vec![
         "simulate",
         "scenarios/tractor-seedbed.toml",
         "--out",
-        out,
+        out_s,
         "-q",
     ];
     for s in sets {
         args.extend(["--set", s]);
     }
-    args
+    mta_watched(&args, &out.join("timeseries.csv"))
 }
 
-/// Runs `mta simulate` and stops it (this test's own child) if it is still running after
-/// 30 s or its `timeseries.csv` passes 10 MB: without the check a run of 2e10 samples would
-/// fill the disk. `None` if it had to be stopped.
-fn simulate_watched(out: &Path, sets: &[&str]) -> Option<Output> {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_mta"))
-        .args(args(out.to_str().unwrap(), sets))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("runs");
-    let started = Instant::now();
-    let csv = out.join("timeseries.csv");
-    loop {
-        if child.try_wait().expect("waits").is_some() {
-            return Some(child.wait_with_output().expect("output"));
-        }
-        let big = std::fs::metadata(&csv).is_ok_and(|m| m.len() > 10_000_000);
-        if big || started.elapsed() > Duration::from_secs(30) {
-            let _ = child.kill();
-            let _ = child.wait();
-            return None;
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
+/// Refused with one line naming `needles`, before anything is written.
 fn assert_refused(name: &str, sets: &[&str], needles: &[&str]) {
-    let dir = temp_dir(name);
+    let dir = temp_dir("cli-run-options", name);
     let out = dir.join("run");
-    let o = simulate_watched(&out, sets);
-    let csv_len = std::fs::metadata(out.join("timeseries.csv")).map_or(0, |m| m.len());
-    let summary = out.join("summary.json").exists();
-    let _ = std::fs::remove_dir_all(&dir);
-    let o = o.unwrap_or_else(|| panic!("{sets:?}: still running (stopped), not refused"));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{sets:?}: {err}");
-    assert_eq!(err.lines().count(), 1, "{sets:?}: {err}");
+    let o = simulate(&out, sets)
+        .unwrap_or_else(|| panic!("{sets:?}: still running (stopped), not refused"));
+    assert_refusal(sets, &o, needles);
+    assert!(!out.join("summary.json").exists(), "{sets:?}: no summary");
     assert!(
-        err.starts_with("mta: ") && !err.contains("panicked"),
-        "{err}"
+        !out.join("timeseries.csv").exists(),
+        "{sets:?}: no time series"
     );
-    for n in needles {
-        assert!(err.contains(n), "{sets:?}: `{n}` not in {err}");
-    }
-    assert!(!summary, "{sets:?}: no summary of a refused run");
-    assert!(csv_len < 10_000, "{sets:?}: at most the header written");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -120,9 +85,9 @@ fn simulate_refuses_more_than_1e8_output_samples() {
 
 #[test]
 fn simulate_accepts_tolerances_below_one() {
-    let dir = temp_dir("ok");
+    let dir = temp_dir("cli-run-options", "ok");
     let out = dir.join("run");
-    let o = simulate_watched(
+    let o = simulate(
         &out,
         &["run.duration=0.2", "run.rtol=1e-3", "run.sample_rate=100"],
     )

@@ -1,41 +1,17 @@
 //! `mta simulate SCENARIO.toml`: the shipped scenarios, `--set` overrides, errors (exit 2,
 //! one line naming the file and the key), and the two output files.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::{assert_fails, mta, temp_dir};
+
+use std::path::Path;
+use std::process::Output;
 
 use serde_json::Value;
 
-fn mta(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mta"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("runs")
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mta-cli-scenario-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Exit status 2 and exactly one line on stderr containing every `needle`.
-fn assert_fails(args: &[&str], needles: &[&str]) {
-    let o = mta(args);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
-    assert!(err.starts_with("mta: "), "{err}");
-    assert!(!err.contains("panicked"), "{err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: `{n}` not in {err}");
-    }
 }
 
 fn run_scenario(scenario: &str, sets: &[&str], out: &Path) -> Value {
@@ -64,7 +40,7 @@ fn header(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 
 #[test]
 fn assembly_seedbed_end_to_end() {
-    let out = temp_dir("e2e").join("nested/run");
+    let out = temp_dir("cli-scenario", "e2e").join("nested/run");
     let s = run_scenario(
         "scenarios/assembly-seedbed.toml",
         &["run.duration=0.5"],
@@ -143,7 +119,7 @@ fn every_shipped_scenario_runs() {
         "assembly-seedbed",
         "assembly-ploughed",
     ] {
-        let out = temp_dir(name);
+        let out = temp_dir("cli-scenario", name);
         let s = run_scenario(
             &format!("scenarios/{name}.toml"),
             &["run.duration=0.05"],
@@ -165,7 +141,7 @@ fn every_shipped_scenario_runs() {
 
 #[test]
 fn overrides_take_effect() {
-    let out = temp_dir("psi");
+    let out = temp_dir("cli-scenario", "psi");
     let s = run_scenario(
         "scenarios/tractor-seedbed.toml",
         &["tractor.articulation_angle=0.1", "run.duration=1"],
@@ -183,7 +159,7 @@ fn overrides_take_effect() {
 
 #[test]
 fn scenarios_not_shipped_run() {
-    let dir = temp_dir("custom");
+    let dir = temp_dir("cli-scenario", "custom");
     // An ISO 8608 field with a seed, sower hitched, some tractor overrides.
     let iso = dir.join("iso.toml");
     std::fs::write(
@@ -242,7 +218,7 @@ tyre.stiffness = 5e5
 
 #[test]
 fn bad_scenarios_exit_2_with_one_line() {
-    let dir = temp_dir("bad");
+    let dir = temp_dir("cli-scenario", "bad");
     let out = dir.join("out");
     let out_s = out.to_str().unwrap();
     let seedbed = "scenarios/tractor-seedbed.toml";
@@ -429,7 +405,7 @@ fn docs_list_every_key_with_its_default() {
 /// and writes no summary.
 #[test]
 fn a_failing_run_keeps_its_rows_and_writes_no_summary() {
-    let out = temp_dir("fail");
+    let out = temp_dir("cli-scenario", "fail");
     // A summary of an earlier run in the same directory must not survive.
     std::fs::write(out.join("summary.json"), "{}").unwrap();
     let o = mta(&[

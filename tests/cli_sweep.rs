@@ -1,25 +1,13 @@
 //! `mta sweep`: the cartesian product in row-major order, summary.csv, resuming, shards,
 //! identical results for any number of jobs, and one-line errors (exit 2).
 
+mod common;
+
+use common::{assert_fails, ok_json, temp_dir};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use serde_json::Value;
-
-fn mta(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mta"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("runs")
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mta-cli-sweep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// A short base scenario (0.5 s of the assembly on the seedbed) and a 2 x 2 sweep over it.
 fn sweep_file(dir: &Path) -> PathBuf {
@@ -39,16 +27,6 @@ fn sweep_file(dir: &Path) -> PathBuf {
     sweep
 }
 
-fn run_json(args: &[&str]) -> Value {
-    let o = mta(args);
-    assert!(
-        o.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_slice(&o.stdout).unwrap()
-}
-
 fn sweep(file: &Path, out: &Path, extra: &[&str]) -> Value {
     let mut args = vec![
         "sweep",
@@ -59,7 +37,7 @@ fn sweep(file: &Path, out: &Path, extra: &[&str]) -> Value {
         "--quiet",
     ];
     args.extend_from_slice(extra);
-    run_json(&args)
+    ok_json(&args)
 }
 
 fn case_dirs(out: &Path) -> Vec<String> {
@@ -76,7 +54,7 @@ fn case_dirs(out: &Path) -> Vec<String> {
 
 #[test]
 fn sweep_rows_resume_shards_and_jobs() {
-    let dir = temp_dir("main");
+    let dir = temp_dir("cli-sweep", "main");
     let file = sweep_file(&dir);
 
     // 2 x 2 with two jobs.
@@ -209,24 +187,9 @@ fn sweep_rows_resume_shards_and_jobs() {
     );
 }
 
-/// Exit status 2 and exactly one line on stderr containing every `needle`.
-fn assert_fails(args: &[&str], needles: &[&str]) {
-    let o = mta(args);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
-    assert!(
-        err.starts_with("mta: ") && !err.contains("panicked"),
-        "{err}"
-    );
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: `{n}` not in {err}");
-    }
-}
-
 #[test]
 fn bad_sweeps_are_one_line_exit_2() {
-    let dir = temp_dir("bad");
+    let dir = temp_dir("cli-sweep", "bad");
     let good = sweep_file(&dir);
     let out = dir.join("out");
     let out = out.to_str().unwrap();

@@ -3,26 +3,13 @@
 //! line naming the case and the first key that differs) and leaves the old result alone; bad
 //! run options of a case stop the sweep before any case runs.
 
+mod common;
+
+use common::{assert_fails, assert_refusal, mta_watched, ok_json, temp_dir};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
 
 use serde_json::Value;
-
-fn mta(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mta"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("runs")
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mta-cli-sweep-stale-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// `base_copy.toml` (a copy of scenarios/tractor-seedbed.toml) and a one-case sweep over it.
 fn sweep_over_copy(dir: &Path) -> (PathBuf, PathBuf) {
@@ -47,69 +34,9 @@ fn sweep_args<'a>(sweep: &'a str, out: &'a str, extra: &[&'a str]) -> Vec<&'a st
     v
 }
 
-fn ok_json(args: &[&str]) -> Value {
-    let o = mta(args);
-    assert!(
-        o.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_slice(&o.stdout).unwrap()
-}
-
-/// Runs `mta args` and stops it (this test's own child) if it is still running after 30 s or
-/// `watch` passes 10 MB: without the checks a case of 2e10 samples would fill the disk. `None`
-/// if it had to be stopped.
-fn mta_watched(args: &[&str], watch: &Path) -> Option<Output> {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_mta"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("runs");
-    let started = Instant::now();
-    loop {
-        if child.try_wait().expect("waits").is_some() {
-            return Some(child.wait_with_output().expect("output"));
-        }
-        let big = std::fs::metadata(watch).is_ok_and(|m| m.len() > 10_000_000);
-        if big || started.elapsed() > Duration::from_secs(30) {
-            let _ = child.kill();
-            let _ = child.wait();
-            return None;
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-/// Exit status 2, nothing on stdout and exactly one line on stderr containing every `needle`.
-fn assert_fails(args: &[&str], needles: &[&str]) {
-    assert_fails_with(args, &mta(args), needles);
-}
-
-/// As [`assert_fails`] for the output `o` of `mta args`.
-fn assert_fails_with(args: &[&str], o: &Output, needles: &[&str]) {
-    let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-    assert!(
-        o.stdout.is_empty(),
-        "{args:?}: stdout {}",
-        String::from_utf8_lossy(&o.stdout)
-    );
-    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
-    assert!(
-        err.starts_with("mta: ") && !err.contains("panicked"),
-        "{err}"
-    );
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: `{n}` not in {err}");
-    }
-}
-
 #[test]
 fn sweep_resume_refuses_a_case_run_before_the_base_changed() {
-    let dir = temp_dir("base");
+    let dir = temp_dir("cli-sweep-stale", "base");
     let (sweep, base) = sweep_over_copy(&dir);
     let out = dir.join("o");
     let (sweep_s, out_s) = (sweep.to_str().unwrap(), out.to_str().unwrap());
@@ -162,7 +89,7 @@ fn sweep_resume_refuses_a_case_run_before_the_base_changed() {
 
 #[test]
 fn sweep_checks_every_cases_run_options_before_running_any() {
-    let dir = temp_dir("options");
+    let dir = temp_dir("cli-sweep-stale", "options");
     let (sweep, _) = sweep_over_copy(&dir);
     let out = dir.join("o");
     let (sweep_s, out_s) = (sweep.to_str().unwrap(), out.to_str().unwrap());
@@ -182,7 +109,7 @@ fn sweep_checks_every_cases_run_options_before_running_any() {
         let written = out.exists();
         let _ = std::fs::remove_dir_all(&out);
         let o = o.unwrap_or_else(|| panic!("{set:?}: still running (stopped), not refused"));
-        assert_fails_with(&args, &o, needles);
+        assert_refusal(&args, &o, needles);
         assert!(!written, "{set:?}: nothing written on bad input");
     }
 }

@@ -98,6 +98,7 @@ pub mod assembly;
 pub mod drive;
 mod math;
 pub mod modes;
+mod number_text;
 pub mod output;
 pub mod params;
 pub mod ride;

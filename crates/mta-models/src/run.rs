@@ -2,6 +2,7 @@
 
 use std::ops::ControlFlow;
 
+use crate::number_text::short;
 use appell::integrate::{IntegrateError, RunSummary, Settings};
 use appell::simulation::{Method, SimOptions, simulate};
 use appell::{DynamicsError, Model, State, Workspace};
@@ -45,16 +46,6 @@ pub struct InvalidRunOption {
     pub setting: &'static str,
     /// The value given (for the sample count: `duration × sample_rate`).
     pub value: f64,
-}
-
-/// `x` as the scenario errors write it: in exponent form when very small or large.
-fn short(x: f64) -> String {
-    let a = x.abs();
-    if a != 0.0 && a.is_finite() && !(1e-6..1e16).contains(&a) {
-        format!("{x:e}")
-    } else {
-        x.to_string()
-    }
 }
 
 /// An [`InvalidRunOption`] for `$key` breaking `$reason` with `$value`.

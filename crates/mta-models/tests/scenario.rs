@@ -210,30 +210,14 @@ fn assert_key(e: &ScenarioError, key: &str) {
 #[test]
 fn unknown_keys_are_named() {
     let e = err(&format!("{TRACTOR}tyre.stifness = 1\n"), &NO);
-    assert!(
-        matches!(
-            &e,
-            ScenarioError::UnknownKey {
-                origin: Origin::File,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ScenarioError::UnknownKey { .. }), "{e}");
+    assert_eq!(e.origin(), Some(Origin::File), "{e}");
     assert_key(&e, "tractor.tyre.stifness");
     assert!(e.to_string().starts_with("test.toml: "), "{e}");
 
     let e = load("tractor-seedbed.toml", &["tractor.wheels.mass=3"]).unwrap_err();
-    assert!(
-        matches!(
-            &e,
-            ScenarioError::UnknownKey {
-                origin: Origin::Override,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ScenarioError::UnknownKey { .. }), "{e}");
+    assert_eq!(e.origin(), Some(Origin::Override), "{e}");
     assert_key(&e, "tractor.wheels");
     assert!(e.to_string().contains("tractor-seedbed.toml"), "{e}");
     assert!(e.to_string().contains("--set"), "{e}");
@@ -595,40 +579,16 @@ fn an_inline_table_override_merges_into_the_table() {
     // Errors inside an inline table name the leaf and say `--set`; the file's own keys
     // beside it are still the file's.
     let e = err(file, &["run={duration=-1}"]);
-    assert!(
-        matches!(
-            &e,
-            ScenarioError::Invalid {
-                origin: Origin::Override,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ScenarioError::Invalid { .. }), "{e}");
+    assert_eq!(e.origin(), Some(Origin::Override), "{e}");
     assert_key(&e, "run.duration");
     let e = err("[run]\nduration = -1\n", &["run={speed=3.0}"]);
-    assert!(
-        matches!(
-            &e,
-            ScenarioError::Invalid {
-                origin: Origin::File,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ScenarioError::Invalid { .. }), "{e}");
+    assert_eq!(e.origin(), Some(Origin::File), "{e}");
     assert_key(&e, "run.duration");
     let e = err(file, &["tractor={wheels={mass=3}}"]);
-    assert!(
-        matches!(
-            &e,
-            ScenarioError::UnknownKey {
-                origin: Origin::Override,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ScenarioError::UnknownKey { .. }), "{e}");
+    assert_eq!(e.origin(), Some(Origin::Override), "{e}");
     assert_key(&e, "tractor.wheels");
     // A scalar on the way, as for `run.duration.x=1`.
     assert_key(&err(file, &["run={duration={x=1}}"]), "run.duration");
@@ -691,31 +651,15 @@ fn wheel_inertias_violating_the_triangle_inequality_are_named() {
         ),
     ] {
         let e = load_err("tractor-seedbed.toml", &[set]);
-        assert!(
-            matches!(
-                &e,
-                ScenarioError::Invalid {
-                    origin: Origin::Override,
-                    ..
-                }
-            ),
-            "{set}: {e}"
-        );
+        assert!(matches!(e, ScenarioError::Invalid { .. }), "{set}: {e}");
+        assert_eq!(e.origin(), Some(Origin::Override), "{set}: {e}");
         assert_key(&e, key);
         assert!(e.to_string().contains("triangle inequality"), "{e}");
         assert!(e.to_string().ends_with(" (from --set)"), "{e}");
     }
     let e = err("[tractor]\nwheel.spin_inertia = 100\n", &NO);
-    assert!(
-        matches!(
-            &e,
-            ScenarioError::Invalid {
-                origin: Origin::File,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ScenarioError::Invalid { .. }), "{e}");
+    assert_eq!(e.origin(), Some(Origin::File), "{e}");
     assert_key(&e, "tractor.wheel.spin_inertia");
     // At the bound (spin = 2 × diametral = 70 kg m²) the scenario resolves and builds.
     let s = load("tractor-seedbed.toml", &["tractor.wheel.spin_inertia=70"]).unwrap();
@@ -746,31 +690,15 @@ fn terrain_and_array_element_errors_from_set_say_so() {
         (&["field.kind=iso8608", "field.class=Z"], "field.class"),
     ] {
         let e = load_err("tractor-seedbed.toml", sets);
-        assert!(
-            matches!(
-                &e,
-                ScenarioError::Terrain {
-                    origin: Origin::Override,
-                    ..
-                }
-            ),
-            "{sets:?}: {e}"
-        );
+        assert!(matches!(e, ScenarioError::Terrain { .. }), "{sets:?}: {e}");
+        assert_eq!(e.origin(), Some(Origin::Override), "{sets:?}: {e}");
         assert_key(&e, key);
         assert!(e.to_string().ends_with(" (from --set)"), "{e}");
     }
     // The same value in the file is the file's.
     let e = err("[field]\nkind = \"paper-seedbed\"\ntrack = -1\n", &NO);
-    assert!(
-        matches!(
-            &e,
-            ScenarioError::Terrain {
-                origin: Origin::File,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ScenarioError::Terrain { .. }), "{e}");
+    assert_eq!(e.origin(), Some(Origin::File), "{e}");
     assert!(!e.to_string().contains("--set"), "{e}");
 
     // An array element.
@@ -778,27 +706,11 @@ fn terrain_and_array_element_errors_from_set_say_so() {
         "tractor-seedbed.toml",
         &["tractor.front.inertia=[\"a\",1,1]"],
     );
-    assert!(
-        matches!(
-            &e,
-            ScenarioError::WrongType {
-                origin: Origin::Override,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ScenarioError::WrongType { .. }), "{e}");
+    assert_eq!(e.origin(), Some(Origin::Override), "{e}");
     assert_key(&e, "tractor.front.inertia[0]");
     assert!(e.to_string().ends_with(" (from --set)"), "{e}");
     let e = err("[tractor]\nfront.inertia = [\"a\", 1, 1]\n", &NO);
-    assert!(
-        matches!(
-            &e,
-            ScenarioError::WrongType {
-                origin: Origin::File,
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, ScenarioError::WrongType { .. }), "{e}");
+    assert_eq!(e.origin(), Some(Origin::File), "{e}");
 }

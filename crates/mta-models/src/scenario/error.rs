@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use crate::number_text::short;
 use crate::terrain::TerrainError;
 use crate::tyre::SkidError;
 
@@ -190,15 +191,21 @@ impl ScenarioError {
             Self::Io { .. } | Self::Syntax { .. } | Self::BadOverride { .. } => None,
         }
     }
-}
 
-/// `x` as written by a person: `1e308` rather than its 309 digits, `1e-12` rather than
-/// `0.000000000001`; ordinary values as `Display` prints them.
-fn short(x: f64) -> String {
-    let a = x.abs();
-    if a != 0.0 && a.is_finite() && !(1e-6..1e16).contains(&a) {
-        format!("{x:e}")
-    } else {
-        x.to_string()
+    /// Where the key at fault was set: in the file, or by `--set` ([`Origin::Override`]);
+    /// `None` for errors about the file as a whole.
+    pub fn origin(&self) -> Option<Origin> {
+        match self {
+            Self::UnknownKey { origin, .. }
+            | Self::WrongType { origin, .. }
+            | Self::Missing { origin, .. }
+            | Self::Invalid { origin, .. }
+            | Self::Skid { origin, .. }
+            | Self::UnknownPreset { origin, .. }
+            | Self::UnknownFieldKind { origin, .. }
+            | Self::Value { origin, .. }
+            | Self::Terrain { origin, .. } => Some(*origin),
+            Self::Io { .. } | Self::Syntax { .. } | Self::BadOverride { .. } => None,
+        }
     }
 }

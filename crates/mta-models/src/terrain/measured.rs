@@ -13,6 +13,7 @@
 //! held constant (see [`SampledProfile`]).
 
 use super::{HeightField, LongitudinalProfile, SampledProfile, TerrainError, TwoTrack};
+use crate::number_text::short;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
@@ -330,16 +331,6 @@ pub fn read_two_track_csv(
     track: f64,
 ) -> Result<TwoTrack<SampledProfile, SampledProfile>, TerrainError> {
     TwoTrackSamples::read_csv(path)?.into_two_track(track)
-}
-
-/// `x` in exponent form when very small or large (`1e308`, not 309 digits).
-fn short(x: f64) -> String {
-    let a = x.abs();
-    if a != 0.0 && a.is_finite() && !(1e-6..1e16).contains(&a) {
-        format!("{x:e}")
-    } else {
-        x.to_string()
-    }
 }
 
 /// A height field seen along the line $y = $ const, as a profile in $x$.
