@@ -78,9 +78,21 @@ fn simulate_refuses_more_than_1e8_output_samples() {
     );
     assert_refused(
         "duration-1e7",
-        &["run.duration=1e7"],
+        &["run.duration=1e7", "run.max_step=1"],
         &["run.sample_rate", "run.duration", "1e8"],
     );
+}
+
+#[test]
+fn simulate_refuses_a_max_step_too_small_to_finish() {
+    // 1e-300 made no progress on t and ran on, deaf to one SIGINT, for its 5e7 steps.
+    for (name, step) in [("step-1e-300", "1e-300"), ("step-1e-9", "1e-9")] {
+        assert_refused(
+            name,
+            &["run.duration=1", &format!("run.max_step={step}")],
+            &["run.max_step", "5e7"],
+        );
+    }
 }
 
 #[test]

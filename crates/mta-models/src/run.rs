@@ -32,6 +32,10 @@ pub struct RunOptions {
 /// assembly's time series are already tens of gigabytes of CSV.
 pub const MAX_SAMPLES: f64 = 1e8;
 
+/// The most integrator steps a run may attempt ([`Settings::max_steps`]); a `max_step` that
+/// needs more than this over the duration is refused by [`RunOptions::check`].
+pub const MAX_STEPS: usize = 50_000_000;
+
 /// A run option outside its range ([`RunOptions::check`]): the scenario key (`run.rtol`),
 /// the rule it breaks and the value given.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
@@ -63,7 +67,8 @@ macro_rules! invalid {
 impl RunOptions {
     /// Checks the options: `duration`, `sample_rate`, `atol` and `max_step` finite and
     /// $> 0$, `rtol` in $(0, 1)$ (a relative tolerance of 100 % or more accepts any step, and
-    /// Radau IIA then returns garbage), and at most [`MAX_SAMPLES`] output samples
+    /// Radau IIA then returns garbage), at most [`MAX_STEPS`] steps of `max_step` over the
+    /// duration, and at most [`MAX_SAMPLES`] output samples
     /// (`duration × sample_rate`). [`run`] checks them before it starts.
     ///
     /// # Errors
@@ -102,6 +107,16 @@ impl RunOptions {
             return Err(invalid!(
                 "run.max_step",
                 "must be finite and positive",
+                self.max_step
+            ));
+        }
+        // Steps too small to finish in MAX_STEPS (1e-300 even made no progress on t: the
+        // run ran on for the quarter of an hour its step count allowed).
+        let steps = self.duration / self.max_step;
+        if steps > MAX_STEPS as f64 {
+            return Err(invalid!(
+                "run.max_step",
+                "run.duration / run.max_step (steps) must be at most 5e7",
                 self.max_step
             ));
         }
@@ -153,7 +168,7 @@ pub fn run(
         .rtol(options.rtol)
         .atol(options.atol)
         .max_step(options.max_step)
-        .max_steps(50_000_000);
+        .max_steps(MAX_STEPS);
     if options.method == Method::Rk4 {
         // Fixed step: the largest step, at most a tenth of the sample interval.
         settings = settings.initial_step(options.max_step.min(0.1 / options.sample_rate));
@@ -203,14 +218,22 @@ mod tests {
         assert_eq!(e.key, "run.sample_rate");
         assert_eq!(e.value, 2e10);
         assert!(e.to_string().contains("1e8"), "{e}");
-        // 1e8 samples exactly is allowed; one more is not.
+        // 1e8 samples exactly is allowed (with steps few enough); one more is not.
         assert_eq!(
             with(|o| {
                 o.duration = 1e6;
                 o.sample_rate = 100.0;
+                o.max_step = 1.0;
             }),
             Ok(())
         );
+        // At most MAX_STEPS steps of max_step over the duration.
+        assert_eq!(with(|o| o.max_step = 20.0 / MAX_STEPS as f64), Ok(()));
+        for step in [1e-9, 1e-300] {
+            let e = with(|o| o.max_step = step).unwrap_err();
+            assert_eq!(e.key, "run.max_step", "{step}");
+            assert!(e.to_string().contains("5e7"), "{e}");
+        }
         assert!(with(|o| o.duration = 1e300).is_err());
         for (key, f) in [
             (
