@@ -4,6 +4,21 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+/// Writes `text` to standard output as it is. A reader that closed the pipe early (`| head`)
+/// is not an error (the output is simply not wanted any more); any other failure is
+/// [`CliError::Io`] on `<stdout>`, never the panic of `println!`.
+pub fn print_stdout(text: &str) -> Result<(), CliError> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Io {
+            path: PathBuf::from("<stdout>"),
+            source: e,
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// An error of the `mta` tool. The binary prints it on one line and exits with status 2.
 #[derive(Debug, Error)]
 #[non_exhaustive]

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use mta::error::CliError;
+use mta::error::{CliError, print_stdout};
 use mta::inspect::inspect;
 use mta::state_file::StateFile;
 
@@ -219,15 +219,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 &bars,
                 |_, table| {
                     if !(quiet || json) {
-                        println!("{table}");
+                        // Informational: the files are the product, a closed pipe is not.
+                        let _ = print_stdout(&format!("{table}\n"));
                     }
                 },
             )
             .map_err(|source| CliError::Reproduce { source })?;
             if json {
-                println!("{}", rep.to_json());
+                print_stdout(&format!("{}\n", rep.to_json()))?;
             } else if !quiet {
-                println!("wrote {}", out.join("report.md").display());
+                print_stdout(&format!("wrote {}\n", out.join("report.md").display()))?;
             }
             Ok(())
         }
@@ -259,10 +260,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
             })?;
             let report =
                 inspect(&m, &vectors).map_err(|source| CliError::Dynamics { path, source })?;
-            println!(
-                "{}",
+            print_stdout(&format!(
+                "{}\n",
                 serde_json::to_string_pretty(&report).expect("reports serialize")
-            );
+            ))?;
             Ok(())
         }
         Command::Simulate {
@@ -405,7 +406,7 @@ fn simulate_scenario_file(scenario: PathBuf, o: ScenarioOptions) -> Result<(), C
         let text = read(&path)?;
         let summary: serde_json::Value =
             serde_json::from_str(&text).map_err(|source| CliError::Json { path, source })?;
-        println!("{summary}");
+        print_stdout(&format!("{summary}\n"))?;
     }
     result.map(|_| ())
 }
@@ -550,7 +551,7 @@ fn simulate_urdf(model: &Path, args: &SimulateArgs) -> Result<(), CliError> {
             "rejected_steps": summary.stats.rejected,
             "rhs_evals": summary.stats.rhs_evals,
         });
-        println!("{json}");
+        print_stdout(&format!("{json}\n"))?;
     }
     if interrupted {
         return Err(CliError::Interrupted {

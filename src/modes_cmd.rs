@@ -10,7 +10,6 @@
 //! increasing frequency.
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::PathBuf;
 
 use mta_models::modes::{ModalAnalysis, ModesError, assembly_modes, coordinate_label};
@@ -159,12 +158,5 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
     } else {
         to_table(&r)
     };
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Io {
-            path: PathBuf::from("<stdout>"),
-            source: e,
-        }),
-        _ => Ok(()),
-    }
+    crate::error::print_stdout(&text)
 }

@@ -730,10 +730,11 @@ pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
         wall_time: started.elapsed().as_secs_f64(),
     };
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string(&report).expect("reports serialize")
-        );
+        let text = serde_json::to_string(&report).expect("reports serialize");
+        crate::error::print_stdout(&format!("{text}\n")).map_err(|e| SweepError::Output {
+            path: PathBuf::from("<stdout>"),
+            message: e.to_string(),
+        })?;
     }
     if !args.quiet {
         eprintln!(

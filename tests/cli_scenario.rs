@@ -456,3 +456,35 @@ fn summary_floats_survive_a_round_trip() {
         assert_eq!(v.as_f64(), Some(exact), "{text} parsed as {v}");
     }
 }
+
+/// A reader that closes stdout early (`| head`) is not an error: `--json` used to panic
+/// (`failed printing to stdout: Broken pipe`, exit 101).
+#[test]
+fn json_to_a_closed_pipe_is_not_a_panic() {
+    let out = temp_dir("cli-scenario", "pipe");
+    let out_s = out.to_str().unwrap();
+    let args = [
+        "simulate",
+        "scenarios/tractor-seedbed.toml",
+        "--set",
+        "run.duration=0.3",
+        "--out",
+        out_s,
+        "--json",
+        "-q",
+    ];
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_mta"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("runs");
+    // Close the read end before the summary is printed.
+    drop(child.stdout.take());
+    let o = child.wait_with_output().expect("waits");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(out.join("summary.json").is_file());
+}
