@@ -451,7 +451,23 @@ fn simulate_urdf(model: &Path, args: &SimulateArgs) -> Result<(), CliError> {
         });
     }
     let rate = positive("--rate", args.rate.unwrap_or(100.0))?;
+    // The scenarios' bound on the output (mta_models::run::MAX_SAMPLES): --rate 1e12 wrote
+    // 446 MB in 5 s.
+    if t_end * rate > mta_models::run::MAX_SAMPLES {
+        return Err(CliError::Argument {
+            option: "--rate",
+            value: rate.to_string(),
+            reason: "gives more than 1e8 output rows over --t-end",
+        });
+    }
     let rtol = positive("--rtol", args.rtol.unwrap_or(1e-10))?;
+    if rtol >= 1.0 {
+        return Err(CliError::Argument {
+            option: "--rtol",
+            value: rtol.to_string(),
+            reason: "must be below 1",
+        });
+    }
     let method = match &args.method {
         None => Method::Dop853,
         Some(name) => Method::from_name(name).ok_or_else(|| CliError::Argument {

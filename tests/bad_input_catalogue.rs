@@ -573,6 +573,20 @@ const CASES: &[Case] = &[
         args: &["simulate", CHAIN2, "--t-end", "1", "--rtol", "0"],
         needles: &["--rtol", "0"],
     },
+    // A relative tolerance of 100 % (accepts any step).
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &["simulate", CHAIN2, "--t-end", "1", "--rtol", "1"],
+        needles: &["--rtol", "below 1"],
+    },
+    // More than 1e8 output rows (--rate 1e12 wrote 446 MB in 5 s).
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &["simulate", CHAIN2, "--t-end", "1", "--rate", "1e12"],
+        needles: &["--rate", "1e8"],
+    },
     // An unknown method (case matters).
     Case {
         kind: "cli",
