@@ -94,6 +94,13 @@ pub fn inspect(model: &Model, state: &StateVectors) -> Result<InspectReport, Dyn
             },
         );
     }
+    // A state the dynamics overflow at (a velocity of 1e200) gives infinities that JSON would
+    // print as null: an error instead, as `mta simulate` reports it.
+    finite("gravity", &g)?;
+    finite("bias", &h)?;
+    finite("qdd", &qdd)?;
+    finite("mass_matrix", &mass.concat())?;
+    finite("kinetic_energy", &[ke])?;
     Ok(InspectReport {
         joints: model.u_names().to_vec(),
         mass_matrix: mass,
@@ -103,4 +110,16 @@ pub fn inspect(model: &Model, state: &StateVectors) -> Result<InspectReport, Dyn
         kinetic_energy: ke,
         bodies,
     })
+}
+
+/// The first non-finite entry of the result `what`, as an error.
+fn finite(what: &'static str, x: &[f64]) -> Result<(), DynamicsError> {
+    match x.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(DynamicsError::NonFinite {
+            what,
+            index,
+            value: x[index],
+        }),
+        None => Ok(()),
+    }
 }

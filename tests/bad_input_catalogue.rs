@@ -68,6 +68,13 @@ macro_rules! urdf {
 
 const CASES: &[Case] = &[
     // ---------------------------------------------------------------- URDF (mta inspect)
+    // A state the dynamics overflow at: infinities that JSON would print as null.
+    Case {
+        kind: "state",
+        files: &[("fast.json", Text(r#"{"v": {"j1": 1e200}}"#))],
+        args: &["inspect", CHAIN2, "--state", "{D}/fast.json"],
+        needles: &["{D}/fast.json", "is not finite"],
+    },
     // An empty file is not XML.
     Case {
         kind: "urdf",
