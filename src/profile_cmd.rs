@@ -447,6 +447,19 @@ pub fn analyse(s: &TwoTrackSamples, speed: f64, file: &str) -> Result<Analysis, 
     };
     let (l, freq) = track(&left, dx, speed).ok_or_else(bad)?;
     let (r, _) = track(&right, dx, speed).ok_or_else(bad)?;
+    // Finite heights can still overflow in their squares (±1e300): no inf or null reported.
+    let overflows = |t: &TrackAnalysis| {
+        let s = &t.stats;
+        ![s.range, s.mean, s.std].iter().all(|x| x.is_finite())
+            || !t.psd.iter().all(|p| p.is_finite())
+    };
+    if overflows(&l) || overflows(&r) {
+        return Err(argument(
+            "FILE",
+            file,
+            "heights too large: their range, standard deviation or spectral density overflows",
+        ));
+    }
     let both = match (&l.iso8608, &r.iso8608) {
         (Some(a), Some(b)) => Some((a.gd_n0 * b.gd_n0).sqrt()),
         _ => None,

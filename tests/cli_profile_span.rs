@@ -85,3 +85,24 @@ fn analyse_of_samples_with_an_infinite_span_says_so() {
         .to_string();
     assert!(e.contains("two rows"), "{e}");
 }
+
+/// Heights that are finite but whose squares overflow (±1e300) are refused, not reported
+/// as `std inf` and a PSD of nulls.
+#[test]
+fn profile_analyse_refuses_heights_whose_squares_overflow() {
+    let dir = temp_dir("cli-profile-span", "huge");
+    let csv = dir.join("huge.csv");
+    std::fs::write(
+        &csv,
+        "distance,left,right\n0,1e300,0\n1,-1e300,0\n2,1e300,0\n3,0,0\n",
+    )
+    .unwrap();
+    for json in [false, true] {
+        let mut args = vec!["profile", "analyse", csv.to_str().unwrap()];
+        if json {
+            args.push("--json");
+        }
+        let o = mta(&args);
+        assert_refusal(&args, &o, &["huge.csv", "heights too large"]);
+    }
+}
