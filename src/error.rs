@@ -31,6 +31,15 @@ pub enum CliError {
         /// The I/O error.
         source: std::io::Error,
     },
+    /// Another `mta` run is writing into the output folder.
+    #[error(
+        "{}: another mta run is writing into this folder (use another --out)",
+        shown(path)
+    )]
+    Busy {
+        /// The folder.
+        path: PathBuf,
+    },
     /// A URDF file could not be imported.
     #[error("{}: {source}", shown(path))]
     Urdf {

@@ -13,6 +13,10 @@
 //! An interrupted run ([`crate::interrupt`]) stops after the row of the next sample, keeps
 //! every row, writes `summary.json` with `"interrupted": true` (its headline figures are
 //! those of the rows kept) and returns [`CliError::Interrupted`].
+//!
+//! A run holds an exclusive lock on `DIR/.mta-lock` while it writes (released by the system
+//! when the process ends): a second run into the same folder is refused with
+//! [`CliError::Busy`] before it touches a file.
 
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -60,6 +64,26 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
     }
 }
 
+/// An exclusive lock on `DIR/.mta-lock`, held while the returned file lives (the system
+/// releases it when the process ends, however it ends); [`CliError::Busy`] if another run
+/// holds it.
+fn lock_folder(dir: &Path) -> Result<std::fs::File, CliError> {
+    let path = dir.join(".mta-lock");
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(io(&path))?;
+    match file.try_lock() {
+        Ok(()) => Ok(file),
+        Err(std::fs::TryLockError::WouldBlock) => Err(CliError::Busy {
+            path: dir.to_path_buf(),
+        }),
+        Err(std::fs::TryLockError::Error(e)) => Err(io(&path)(e)),
+    }
+}
+
 /// Runs the scenario (see the module documentation).
 pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError> {
     let started = Instant::now();
@@ -75,6 +99,8 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
             source,
         })?;
     std::fs::create_dir_all(&args.out).map_err(io(&args.out))?;
+    // One run at a time in a folder: two would interleave their rows in one file.
+    let _lock = lock_folder(&args.out)?;
     let csv_path = args.out.join("timeseries.csv");
     let summary_path = args.out.join("summary.json");
     // A summary of an earlier run must not survive next to a new time series.

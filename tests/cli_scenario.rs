@@ -488,3 +488,34 @@ fn json_to_a_closed_pipe_is_not_a_panic() {
     assert!(!err.contains("panicked"), "{err}");
     assert!(out.join("summary.json").is_file());
 }
+
+/// A second run into a folder another run is writing to is refused before it touches a file
+/// (three runs into one `--out` interleaved their rows silently). The other run is played by
+/// this test holding the folder's lock.
+#[test]
+fn a_folder_in_use_by_another_run_is_refused() {
+    let out = temp_dir("cli-scenario", "busy");
+    let lock = std::fs::File::create(out.join(".mta-lock")).unwrap();
+    lock.lock().unwrap();
+    std::fs::write(out.join("summary.json"), "{}").unwrap();
+    let out_s = out.to_str().unwrap();
+    assert_fails(
+        &[
+            "simulate",
+            "scenarios/tractor-seedbed.toml",
+            "--set",
+            "run.duration=0.2",
+            "--out",
+            out_s,
+            "-q",
+        ],
+        &[out_s, "another mta run"],
+    );
+    // The other run's files are untouched.
+    assert_eq!(
+        std::fs::read_to_string(out.join("summary.json")).unwrap(),
+        "{}"
+    );
+    assert!(!out.join("timeseries.csv").exists());
+    lock.unlock().unwrap();
+}
