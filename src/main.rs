@@ -63,9 +63,9 @@ enum Command {
     Simulate {
         /// The model: a URDF file (`.urdf`) or a scenario file (`.toml`).
         model: PathBuf,
-        /// Initial state {"q": {joint: value}, "v": {...}}; missing joints are 0 (default:
-        /// all zero). Joint torques (`tau`) must be absent or zero.
-        #[arg(long)]
+        /// Initial state: a JSON file holding {"q": {joint: value}, "v": {...}}; missing
+        /// joints are 0 (default: all zero). Joint torques (`tau`) must be absent or zero.
+        #[arg(long, value_name = "FILE")]
         state: Option<PathBuf>,
         /// End time, s (required for a URDF model).
         #[arg(long = "t-end", value_name = "T", allow_negative_numbers = true)]
