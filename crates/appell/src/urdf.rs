@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use crate::builder::{ModelBuilder, WORLD};
-use crate::error::ModelError;
+use crate::error::{ElementKind, ModelError};
 use crate::inertia::Inertia;
 use crate::joint::JointKind;
 use crate::model::Model;
@@ -199,6 +199,19 @@ fn builder_from_robot(robot: &urdf_rs::Robot, root: RootJoint) -> Result<ModelBu
             j.child.link.clone(),
             pose(&j.origin),
         );
+    }
+    // A parent that is no link leaves its child without a root above it: name it, rather
+    // than report the missing root that follows.
+    if let Some(j) = robot
+        .joints
+        .iter()
+        .find(|j| !robot.links.iter().any(|l| l.name == j.parent.link))
+    {
+        return Err(UrdfError::Model(ModelError::UnknownParent {
+            kind: ElementKind::Joint,
+            name: j.name.clone(),
+            parent: j.parent.link.clone(),
+        }));
     }
     let mut roots = robot
         .links

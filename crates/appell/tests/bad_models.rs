@@ -157,6 +157,19 @@ fn two_roots() {
 }
 
 #[test]
+fn joint_with_an_unknown_parent_link() {
+    // The only link is the joint's child, so there is no root either: the unknown parent is
+    // what is wrong, not a cycle.
+    let parts = [link("a"), revolute("j1", "zz", "a")];
+    match urdf_err(&robot(&parts)) {
+        UrdfError::Model(ModelError::UnknownParent { name, parent, .. }) => {
+            assert_eq!((name.as_str(), parent.as_str()), ("j1", "zz"));
+        }
+        other => panic!("expected UnknownParent, got {other:?}"),
+    }
+}
+
+#[test]
 fn cycle_without_root() {
     // base -> l1 -> base: every link is a child, so there is no root.
     let mut parts = good_parts();
