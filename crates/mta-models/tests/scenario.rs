@@ -687,6 +687,11 @@ fn terrain_and_array_element_errors_from_set_say_so() {
             &["field.kind=iso8608", "field.class=C", "field.spacing=-1"],
             "field.spacing",
         ),
+        // A grid too fine for the length: the spacing that makes it so is named.
+        (
+            &["field.kind=iso8608", "field.class=H", "field.spacing=1e-7"],
+            "field.spacing",
+        ),
         (&["field.kind=iso8608", "field.class=Z"], "field.class"),
     ] {
         let e = load_err("tractor-seedbed.toml", sets);

@@ -213,9 +213,14 @@ impl Iso8608Spec {
         // Even grid size with the Nyquist bin above k_max.
         let n = (length / ds).ceil().max(2.0 * k_max + 2.0);
         if n > MAX_SAMPLES as f64 {
+            // Named by what sets the grid's size: a given spacing, else the length.
+            let (field, value) = match self.spacing {
+                Some(ds) if length / ds > 2.0 * k_max + 2.0 => ("spacing", ds),
+                _ => ("length", length),
+            };
             return Err(TerrainError::InvalidParameter {
-                field: "length",
-                value: length,
+                field,
+                value,
                 reason: "grid too large for this length, n_max and spacing",
             });
         }
