@@ -59,17 +59,7 @@ fn jac_col(ws: &Workspace, k: usize) -> Motion {
 /// Precondition: [`update_positions`] or [`update_kinematics`] at the configuration.
 /// Output: [`Workspace::mass_matrix`] (full symmetric). Allocation-free.
 pub fn crba<'w>(model: &Model, ws: &'w mut Workspace) -> &'w nalgebra::DMatrix<f64> {
-    let nb = model.n_bodies();
-    // Gathered from the children (children after parents in body order): each composite
-    // is stored once, whole, and read back whole (a bulk copy and += through memory made
-    // the loads wait for failed store forwards).
-    for i in (0..nb).rev() {
-        let mut c = ws.inertia_w[i];
-        for &ch in model.plan.children_of(i) {
-            c += ws.composite[ch];
-        }
-        ws.composite[i] = c;
-    }
+    composite_inertias(model, ws);
     let nu = ws.mass.nrows();
     let jac = ws.jac.as_slice().as_chunks::<6>().0;
     let mass = ws.mass.as_mut_slice();
@@ -96,13 +86,28 @@ pub fn crba<'w>(model: &Model, ws: &'w mut Workspace) -> &'w nalgebra::DMatrix<f
     &ws.mass
 }
 
+/// The composite inertia $I^c_i$ of every body's subtree (world axes, about the reference
+/// point) into `ws.composite`, on the current positions.
+pub(crate) fn composite_inertias(model: &Model, ws: &mut Workspace) {
+    // Gathered from the children (children after parents in body order): each composite
+    // is stored once, whole, and read back whole (a bulk copy and += through memory made
+    // the loads wait for failed store forwards).
+    for i in (0..model.n_bodies()).rev() {
+        let mut c = ws.inertia_w[i];
+        for &ch in model.plan.children_of(i) {
+            c += ws.composite[ch];
+        }
+        ws.composite[i] = c;
+    }
+}
+
 #[inline]
-fn motion6(c: &[f64; 6]) -> Motion {
+pub(crate) fn motion6(c: &[f64; 6]) -> Motion {
     Motion::new(Vec3::new(c[0], c[1], c[2]), Vec3::new(c[3], c[4], c[5]))
 }
 
 #[inline]
-fn arr6_force(f: &Force) -> [f64; 6] {
+pub(crate) fn arr6_force(f: &Force) -> [f64; 6] {
     [
         f.angular.x,
         f.angular.y,
@@ -214,6 +219,12 @@ pub fn bias_current<'w>(model: &Model, ws: &'w mut Workspace) -> &'w DVector<f64
     &ws.h
 }
 
+/// Inverse dynamics $M \dot u + h$ on the current kinematics (no kinematics update), external
+/// forces included. Output: [`Workspace::tau`].
+pub(crate) fn inverse_dynamics_current(model: &Model, ws: &mut Workspace, udot: &[f64]) {
+    rnea_into(model, ws, Some(udot), true, true, Out::Tau);
+}
+
 /// Generalized gravity $g(q) = -\sum_i W_{C,i}^T m_i\\, \mathbf g$ (inverse dynamics at zero
 /// velocity and acceleration, external forces excluded). Output: [`Workspace::gravity_forces`].
 pub fn gravity<'w>(
@@ -319,7 +330,7 @@ fn arr6_motion(m: &Motion) -> [f64; 6] {
 }
 
 #[inline]
-fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
+pub(crate) fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
 }
 

@@ -224,6 +224,17 @@ impl Workspace {
             .map(|r| ((0..a.ncols()).map(|c| a[(r, c)] * u[c]).sum::<f64>() - self.red.b[r]).abs())
             .fold(0.0, f64::max)
     }
+    /// How [`reduced_dynamics`](crate::reduced::reduced_dynamics) forms $\tilde M$; by
+    /// default [`MassProjection::cheaper_for`](crate::reduced::MassProjection::cheaper_for)
+    /// the model.
+    pub fn mass_projection(&self) -> crate::reduced::MassProjection {
+        self.red.projection
+    }
+    /// Chooses how [`reduced_dynamics`](crate::reduced::reduced_dynamics) forms $\tilde M$
+    /// (the results agree to rounding; the cost differs).
+    pub fn set_mass_projection(&mut self, projection: crate::reduced::MassProjection) {
+        self.red.projection = projection;
+    }
     /// Smallest pivot of the dependent block relative to the largest entry of $A$.
     pub fn partition_quality(&self) -> f64 {
         self.red.quality

@@ -12,7 +12,9 @@ use std::ops::ControlFlow;
 
 use appell::dynamics::{bias, mass_matrix};
 use appell::integrate::Settings;
-use appell::reduced::{choose_partition, reduced_dynamics, set_partition, velocities_from_pseudo};
+use appell::reduced::{
+    MassProjection, choose_partition, reduced_dynamics, set_partition, velocities_from_pseudo,
+};
 use appell::simulation::{Method, SimOptions, simulate};
 use appell::spatial::axis_angle;
 use appell::{
@@ -267,9 +269,19 @@ fn note(f: impl FnOnce(&mut Worst)) {
 
 /// Checks one sample; `Err` describes the failure, `Ok(false)` rejects a degenerate draw
 /// (dependent rows or a nearly singular partition).
+/// [`check_sample_with`] for both ways of forming the reduced mass matrix.
 fn check_sample(s: &Sample) -> Result<bool, String> {
+    let mut accepted = true;
+    for projection in [MassProjection::PseudoVelocity, MassProjection::JointSpace] {
+        accepted &= check_sample_with(s, projection).map_err(|e| format!("{projection:?}: {e}"))?;
+    }
+    Ok(accepted)
+}
+
+fn check_sample_with(s: &Sample, projection: MassProjection) -> Result<bool, String> {
     let model = &s.model;
     let mut ws = Workspace::new(model);
+    ws.set_mass_projection(projection);
     match choose_partition(model, &mut ws, s.t, &s.q) {
         Ok(()) => {}
         Err(DynamicsError::RedundantConstraints { .. })

@@ -19,7 +19,8 @@ use nalgebra::{DMatrix, DVector};
 use crate::error::DynamicsError;
 use crate::model::Model;
 
-use super::projection::{LANES, Lanes};
+use super::bodies::MassProjection;
+use super::projection::{LANES, Lanes, axpy};
 use super::{RANK_TOL, add_combination, max_abs};
 
 /// `pos` of a column in $D_0$ (not a column of the factored system).
@@ -92,13 +93,23 @@ pub(crate) struct Reduced {
     /// a velocity, 0 on the padding).
     pub ilanes: Vec<[usize; LANES]>,
     pub imask: Vec<Lanes>,
-    /// Scratch of the projection, rows of length $n_v$ in lane blocks: $X$ ($m_1$ rows),
-    /// $M_R Z$ ($m_1 + n_v$ rows); $M$ and $f$ folded by $T$ ($n_u^2$, $n_u$; used only if
-    /// [`coupled`](Self::coupled) is not empty).
-    pub xp: Vec<Lanes>,
+    /// The rows of $G$ in lane blocks ($n_u$ rows of length $n_v$, zero-padded), written by
+    /// [`form_g`](Self::form_g).
+    pub gp: Vec<Lanes>,
+    /// Scratch of the projections, rows of length $n_v$ in lane blocks: $M_R Z$ ($m_1 + n_v$
+    /// rows) and $M$ folded by $T$ ($n_u^2$; used only if [`coupled`](Self::coupled) is not
+    /// empty) for [`MassProjection::JointSpace`]; the bodies' $V_i = J_i G$ (six rows each)
+    /// and the rows of $\tilde M$ and $z_k$ for [`MassProjection::PseudoVelocity`].
     pub mzp: Vec<Lanes>,
     pub mf: Vec<f64>,
-    pub ff: Vec<f64>,
+    pub vp: Vec<Lanes>,
+    pub mp: Vec<Lanes>,
+    pub yp: Vec<Lanes>,
+    /// Per velocity: its row of $G$ is zero whatever the state (a dependent velocity of the
+    /// constant rows that $P$ leaves without terms, such as a driven joint's).
+    pub gzero: Vec<bool>,
+    /// How $\tilde M$ is formed.
+    pub projection: MassProjection,
     pub mred: DMatrix<f64>,
     pub fred: DVector<f64>,
     pub vdot: DVector<f64>,
@@ -161,12 +172,16 @@ impl Reduced {
             pt_off: vec![0; m1 + nv + 1],
             pt_list: Vec::with_capacity(m0 * nu),
             coupled: Vec::with_capacity(m1 + nv),
-            xp: vec![[0.0; LANES]; m1 * Self::lane_blocks(nv)],
+            gp: vec![[0.0; LANES]; nu * Self::lane_blocks(nv)],
             mzp: vec![[0.0; LANES]; (m1 + nv) * Self::lane_blocks(nv)],
+            vp: vec![[0.0; LANES]; 6 * model.n_bodies() * Self::lane_blocks(nv)],
+            mp: vec![[0.0; LANES]; nv * Self::lane_blocks(nv)],
+            yp: vec![[0.0; LANES]; Self::lane_blocks(nv)],
+            gzero: vec![false; nu],
+            projection: MassProjection::cheaper_for(model),
             ilanes: vec![[0; LANES]; Self::lane_blocks(nv)],
             imask: vec![[0.0; LANES]; Self::lane_blocks(nv)],
             mf: vec![0.0; if m0 > 0 { nu * nu } else { 0 }],
-            ff: vec![0.0; if m0 > 0 { nu } else { 0 }],
             mred: DMatrix::zeros(nv, nv),
             fred: DVector::zeros(nv),
             vdot: DVector::zeros(nv),
@@ -336,6 +351,10 @@ impl Reduced {
             }
         }
         self.p_off[m0] = self.p_list.len();
+        self.gzero.fill(false);
+        for (i, &d) in self.d0.iter().enumerate() {
+            self.gzero[d] = self.p_off[i + 1] == self.p_off[i];
+        }
         // T by columns, for the projection.
         self.rvel[..m1].copy_from_slice(&self.d1);
         self.rvel[m1..].copy_from_slice(&self.indep);
@@ -370,6 +389,11 @@ impl Reduced {
         g.fill(0.0);
         for (j, &col) in self.indep.iter().enumerate() {
             g[j * nu + col] = 1.0;
+        }
+        let nb = Self::lane_blocks(self.nv());
+        self.gp.fill([0.0; LANES]);
+        for (j, &col) in self.indep.iter().enumerate() {
+            self.gp[col * nb + j / LANES][j % LANES] = 1.0;
         }
         self.gvec.as_mut_slice().fill(0.0);
         self.w.as_mut_slice().fill(0.0);
@@ -568,6 +592,30 @@ impl Reduced {
                 .fold(self.t0[i], |s, &(col, p)| s + p * gv[col]);
             for gc in g.chunks_exact_mut(nu) {
                 gc[d] = terms.iter().fold(0.0, |s, &(col, p)| s + p * gc[col]);
+            }
+        }
+        // The same rows in lane blocks: D1's from the eliminated rows (their padding stays
+        // zero), D0's from P.
+        let nb = Self::lane_blocks(nv);
+        for (row, &d) in self.aug.chunks_exact(st).zip(&self.d1) {
+            let (full, tail) = row[m1..m1 + nv].as_chunks::<LANES>();
+            let blocks = &mut self.gp[d * nb..d * nb + nb];
+            for (blk, chunk) in blocks.iter_mut().zip(full) {
+                *blk = *chunk;
+            }
+            if let Some(last) = blocks.last_mut().filter(|_| !tail.is_empty()) {
+                for (x, &t) in last.iter_mut().zip(tail) {
+                    *x = t;
+                }
+            }
+        }
+        for (i, &d) in self.d0.iter().enumerate() {
+            for bb in 0..nb {
+                let mut acc = [0.0; LANES];
+                for &(col, p) in &self.p_list[self.p_off[i]..self.p_off[i + 1]] {
+                    axpy(&mut acc, p, &self.gp[col * nb + bb]);
+                }
+                self.gp[d * nb + bb] = acc;
             }
         }
     }

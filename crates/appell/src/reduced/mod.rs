@@ -16,14 +16,18 @@
 //! [`Workspace::partition_quality`] when the dependent block becomes ill-conditioned, and
 //! [`switch_partition`] re-chooses it and carries the state over.
 
+mod bodies;
 mod elimination;
 mod projection;
 
 use nalgebra::{DMatrix, DVector};
 
+pub use bodies::MassProjection;
 pub(crate) use elimination::Reduced;
 
-use crate::dynamics::{bias_current, cholesky_factor, cholesky_solve_packed, crba};
+use crate::dynamics::{
+    bias_current, cholesky_factor, cholesky_solve_packed, crba, inverse_dynamics_current,
+};
 use crate::error::{DynamicsError, check_input};
 use crate::kinematics::{update_positions, update_velocities};
 use crate::model::Model;
@@ -245,12 +249,15 @@ pub fn velocities_from_pseudo(
 /// at time `t`, coordinates `q`, pseudo-velocities `v` and joint forces `tau` (`None`: zero),
 /// with every force element of the model applied.
 ///
-/// Pipeline: positions → $A, b$ → $G, g$ → $u = G v + g$ → $M$ (CRBA) → $\tilde M$ and its
-/// Cholesky factor → velocities → $\gamma$, $w$ → force elements → $h$ (RNEA) → $\tilde F$ →
-/// solve. (The mass side needs the positions alone; done first, its factorisation overlaps
-/// the passes after it.) Also
-/// leaves $\dot u = G\dot v + w$ ([`Workspace::udot_full`]). Without constraints $G = I$ and
-/// this is forward dynamics by CRBA. Allocation-free.
+/// Pipeline: positions → $A, b$ → $G, g$ → $u = G v + g$ → $\tilde M$ (as
+/// [`Workspace::mass_projection`] says: from composite inertias and the pseudo-velocity
+/// Jacobians, or CRBA's $M$ projected) and its Cholesky factor → velocities → $\gamma$, $w$
+/// → force elements → $h + M w$ (RNEA at $\dot u = w$, into [`Workspace::tau`]) →
+/// $\tilde F$ → solve. (The mass side needs the positions alone; done first, its
+/// factorisation overlaps the passes after it.) Also leaves $\dot u = G\dot v + w$
+/// ([`Workspace::udot_full`]); [`Workspace::mass_matrix`] is current only after
+/// [`MassProjection::JointSpace`] (or [`crba`]). Without constraints $G = I$ and this is
+/// forward dynamics by CRBA. Allocation-free.
 pub fn reduced_dynamics<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -281,16 +288,23 @@ fn reduced_with_u(
     let mut clock = Clock::start();
     // The mass side first: it needs the positions alone, and its factorisation's chain of
     // square roots and divisions then overlaps the velocity and force passes below.
-    crba(model, ws);
-    clock.lap(Phase::MassMatrix);
-    let (m, nu) = (ws.red.m, ws.mass.nrows());
+    let (m, nu) = (ws.red.m, model.nu());
     let nv = if m == 0 {
+        crba(model, ws);
+        clock.lap(Phase::MassMatrix);
         ws.chol.copy_from(&ws.mass);
         cholesky_factor(ws.chol.as_mut_slice(), nu)
             .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
         nu
     } else {
-        ws.red.project_mass(&ws.mass);
+        match ws.red.projection {
+            MassProjection::PseudoVelocity => bodies::project_mass_by_columns(model, ws),
+            MassProjection::JointSpace => {
+                crba(model, ws);
+                clock.lap(Phase::MassMatrix);
+                ws.red.project_mass(&ws.mass);
+            }
+        }
         clock.lap(Phase::Projection);
         // The reduced mass matrix factored in the leading nv * nv of `chol` (mred stays
         // readable).
@@ -347,26 +361,30 @@ fn reduced_with_u(
         });
     }
     clock.lap(Phase::FiniteCheck);
-    bias_current(model, ws);
-    clock.lap(Phase::Bias);
-    let red = &mut ws.red;
-    // tmp = tau - h - M w
-    for k in 0..tau_all.len() {
-        red.tmp[k] = tau_all[k] - ws.h[k];
-    }
-    red.tau = tau_all;
     if m == 0 {
+        bias_current(model, ws);
+        clock.lap(Phase::Bias);
+        let red = &mut ws.red;
+        for k in 0..tau_all.len() {
+            red.tmp[k] = tau_all[k] - ws.h[k];
+        }
+        red.tau = tau_all;
         red.vdot.copy_from(&red.tmp);
         cholesky_solve_packed(ws.chol.as_slice(), nu, red.vdot.as_mut_slice());
         red.udot.copy_from(&red.vdot);
         return Ok(());
     }
-    // tmp -= M w; w is zero but on the dependent velocities.
-    let ms = ws.mass.as_slice();
-    let (dep, w) = (&red.gcols, &red.w);
-    add_combination(red.tmp.as_mut_slice(), dep.len(), |r| {
-        (&ms[dep[r] * nu..dep[r] * nu + nu], -w[dep[r]])
-    });
+    // h + M w by RNEA at u̇ = w: the joint-space M is not needed.
+    let w = std::mem::replace(&mut ws.red.w, DVector::zeros(0));
+    inverse_dynamics_current(model, ws, w.as_slice());
+    ws.red.w = w;
+    clock.lap(Phase::Bias);
+    let red = &mut ws.red;
+    // tmp = tau - h - M w
+    for k in 0..tau_all.len() {
+        red.tmp[k] = tau_all[k] - ws.tau[k];
+    }
+    red.tau = tau_all;
     clock.lap(Phase::Load);
     red.project_force();
     clock.lap(Phase::Projection);

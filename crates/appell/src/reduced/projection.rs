@@ -1,5 +1,6 @@
-//! The projection $\tilde M = G^T M G$, $\tilde F = G^T f$ through the two stages of the
-//! elimination.
+//! The projection of the joint-space $M$, $\tilde M = G^T M G$, through the two stages of the
+//! elimination ([`MassProjection::JointSpace`](super::MassProjection::JointSpace)), and
+//! $\tilde F = G^T f$.
 //!
 //! $G$ factors as $G = T Z$: the constant rows give the fixed, sparse
 //! $T$ ($n_u \times (m_1 + n_v)$: the unit columns of the velocities $R = D_1 \cup I$ and the
@@ -25,7 +26,7 @@ pub(crate) type Lanes = [f64; LANES];
 
 /// `acc += c x`, lane by lane.
 #[inline(always)]
-fn axpy(acc: &mut Lanes, c: f64, x: &Lanes) {
+pub(crate) fn axpy(acc: &mut Lanes, c: f64, x: &Lanes) {
     for (a, &v) in acc.iter_mut().zip(x) {
         *a += c * v;
     }
@@ -58,12 +59,11 @@ impl Reduced {
         }
     }
 
-    /// $\tilde M$ into [`mred`](Self::mred) (exactly symmetric), after
-    /// [`form_g`](Self::form_g); leaves $X$ in lane blocks for
-    /// [`project_force`](Self::project_force).
+    /// $\tilde M$ into [`mred`](Self::mred) (exactly symmetric) from $M$, after
+    /// [`form_g`](Self::form_g) (the rows of $X$ are those of [`gp`](Self::gp) on $D_1$).
     pub(crate) fn project_mass(&mut self, mass: &DMatrix<f64>) {
         let nu = mass.nrows();
-        let (nv, m1, st) = (self.nv(), self.m1(), self.stride());
+        let (nv, m1) = (self.nv(), self.m1());
         if nv == 0 {
             return;
         }
@@ -99,27 +99,14 @@ impl Reduced {
             }
             &self.mf[..nu * nu]
         };
-        // X, the rows of G on D1, in blocks.
-        for (xl, row) in self.xp.chunks_exact_mut(nb).zip(self.aug.chunks_exact(st)) {
-            let x = &row[m1..m1 + nv];
-            let (full, tail) = x.as_chunks::<LANES>();
-            for (blk, chunk) in xl.iter_mut().zip(full) {
-                *blk = *chunk;
-            }
-            if let Some(last) = xl.get_mut(full.len()) {
-                // The zero-padded block of a row whose length is not a multiple of LANES.
-                *last = [0.0; LANES];
-                last[..tail.len()].copy_from_slice(tail);
-            }
-        }
         // Row r of M_R Z = M_R[r, I] + sum_l M_R[r, D1_l] X_l (M_F is symmetric: its row c_r
         // is its column c_r).
         for (mz, &cr) in self.mzp.chunks_exact_mut(nb).zip(&self.rvel) {
             let col = &ms[cr * nu..cr * nu + nu];
             for (bb, out) in mz.iter_mut().enumerate() {
                 let mut acc = gather(col, &self.ilanes[bb], &self.imask[bb]);
-                for (l, &c) in self.d1.iter().enumerate() {
-                    axpy(&mut acc, col[c], &self.xp[l * nb + bb]);
+                for &c in &self.d1 {
+                    axpy(&mut acc, col[c], &self.gp[c * nb + bb]);
                 }
                 *out = acc;
             }
@@ -135,10 +122,10 @@ impl Reduced {
         {
             for (bb, (o, &init)) in out.chunks_mut(LANES).zip(ba).enumerate() {
                 let mut acc = init;
-                for k in 0..m1 {
+                for (k, &d) in self.d1.iter().enumerate() {
                     axpy(
                         &mut acc,
-                        self.xp[k * nb + a / LANES][a % LANES],
+                        self.gp[d * nb + a / LANES][a % LANES],
                         &y[k * nb + bb],
                     );
                 }
@@ -153,32 +140,18 @@ impl Reduced {
     }
 
     /// $\tilde F = G^T f$ for $f$ = [`tmp`](Self::tmp) into [`fred`](Self::fred), after
-    /// [`project_mass`](Self::project_mass): $Z^T T^T f = f_F[I] + \sum_k f_F[D_{1,k}] X_k$,
-    /// $f_F$ being $f$ folded by $T$ as $M$ is.
+    /// [`form_g`](Self::form_g): $\sum_k f_k G_{k,:}$ over the rows of $G$ in lane blocks.
     pub(crate) fn project_force(&mut self) {
         let nv = self.nv();
         if nv == 0 {
             return;
         }
         let nb = Self::lane_blocks(nv);
-        let f = if self.coupled.is_empty() {
-            self.tmp.as_slice()
-        } else {
-            let nu = self.tmp.len();
-            let ff = &mut self.ff[..nu];
-            ff.copy_from_slice(self.tmp.as_slice());
-            for &a in &self.coupled {
-                let ca = self.rvel[a];
-                for &(d, p) in &self.pt_list[self.pt_off[a]..self.pt_off[a + 1]] {
-                    ff[ca] += p * ff[d];
-                }
-            }
-            &self.ff[..nu]
-        };
+        let f = self.tmp.as_slice();
         for (bb, o) in self.fred.as_mut_slice().chunks_mut(LANES).enumerate() {
-            let mut acc = gather(f, &self.ilanes[bb], &self.imask[bb]);
-            for (k, &c) in self.d1.iter().enumerate() {
-                axpy(&mut acc, f[c], &self.xp[k * nb + bb]);
+            let mut acc = [0.0; LANES];
+            for (k, &fk) in f.iter().enumerate() {
+                axpy(&mut acc, fk, &self.gp[k * nb + bb]);
             }
             copy_prefix(o, &acc);
         }

@@ -1,0 +1,208 @@
+//! $\tilde M = G^T M G$ by composite inertias against the pseudo-velocity Jacobians, without
+//! the joint-space mass matrix.
+//!
+//! Let $V_i = J_i G$ be the $6 \times n_v$ Jacobian of body $i$'s spatial velocity (world
+//! axes, about the reference point) with respect to the pseudo-velocities, so that
+//! $\tilde M = \sum_i V_i^T I_i V_i$ (the paper's eq. (16) with the projected structural
+//! matrices of (11)-(12), in spatial form). Down the tree, every velocity column $k$ of the
+//! joint of body $i(k)$ adds the rank-one term $s_k\\, g_k$ ($s_k$: its Jacobian column,
+//! $g_k$: row $k$ of $G$) to $V$: with $V_{k^-}$ the Jacobian just before column $k$ (the
+//! parent's, plus the joint's earlier columns), splitting the pairs of columns on each path
+//! into equal, earlier and later ones gives
+//! $$\tilde M = \sum_k c_k\\, g_k^T g_k + g_k^T z_k + z_k^T g_k,\qquad
+//!   f_k = I^c_{i(k)}\\, s_k,\quad c_k = s_k^T f_k,\quad z_k = f_k^T V_{k^-},$$
+//! $I^c_i$ being the composite inertia of the subtree of body $i$: CRBA's composites, but
+//! each column meets its ancestors through one $6 \times n_v$ product instead of one entry
+//! of $M$ each, and no $G^T M G$ follows. Rows of length $n_v$ are kept in lane blocks, so
+//! every step is a whole-block vector operation. [`MassProjection::cheaper_for`] weighs this
+//! against CRBA and the projection of $M$ (docs/performance.md).
+
+use crate::dynamics::{arr6_force, composite_inertias, dot6, motion6};
+use crate::model::Model;
+use crate::workspace::Workspace;
+
+use super::Reduced;
+use super::projection::{LANES, Lanes};
+
+/// How [`reduced_dynamics`](super::reduced_dynamics) forms $\tilde M = G^T M G$.
+///
+/// Both give the same matrix up to rounding; they differ in cost. The default of a workspace
+/// is [`MassProjection::cheaper_for`] its model; [`Workspace::set_mass_projection`]
+/// overrides it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum MassProjection {
+    /// Composite inertias against the pseudo-velocity Jacobians $V_i = J_i G$ (this
+    /// module): about $2 n_v + 12$ vector operations of $n_v$ lanes per velocity column,
+    /// whatever the depth of the tree. The joint-space $M$ is not formed.
+    PseudoVelocity,
+    /// $M$ by the composite-rigid-body algorithm ([`crba`](crate::dynamics::crba)), then
+    /// $G^T M G$ through the structure of $G$: a six-vector product per non-zero entry of
+    /// $M$ and $m_1 (m_1 + 2 n_v)$ vector operations. Leaves
+    /// [`Workspace::mass_matrix`] current.
+    JointSpace,
+}
+
+impl MassProjection {
+    /// The cheaper of the two for `model`, by a count of the operations each needs, in vector
+    /// operations on blocks of [`LANES`] lanes ($n_b = \lceil n_v / 8 \rceil$ blocks per row):
+    /// - [`PseudoVelocity`](Self::PseudoVelocity): per velocity column, $n_b (n_v + 13)$ (the
+    ///   block of $f_k^T V$ and $c_k g_k / 2$, the $n_v$ rows of $N$, the six of $V$);
+    /// - [`JointSpace`](Self::JointSpace): two per non-zero entry of $M$ at and left of the
+    ///   diagonal and eight per column (CRBA's six-vector products), $n_b (m_1 + n_v)(m_1 + 1)$
+    ///   for $M_R Z$, $n_b n_v m_1$ for $X^T Y$, and $n_u^2 / 4$ for the fold of the constant
+    ///   rows ($m_0 > 0$).
+    ///
+    /// On the machine-tractor assembly ($n_u = 17$, $n_v = 8$, $m_1 = 5$) the counts are 357
+    /// against 570, and the measured times 0.54 against 0.77 µs (docs/performance.md): it
+    /// takes [`PseudoVelocity`](Self::PseudoVelocity). A tree with many pseudo-velocities and
+    /// few constraints ($n_v \approx n_u$) takes [`JointSpace`](Self::JointSpace), whose cost
+    /// grows as $n_u^2$ rather than $n_u n_v^2$.
+    pub fn cheaper_for(model: &Model) -> Self {
+        let (nu, nv) = (model.nu(), model.nv());
+        let (mut m0, mut m1) = (0, 0);
+        for c in model.constraints() {
+            *(if c.constant_rows() { &mut m0 } else { &mut m1 }) += c.dim();
+        }
+        let nb = Reduced::lane_blocks(nv);
+        let pseudo = nu * nb * (nv + 13);
+        let entries: usize = model.plan.starts.iter().map(|s| s[3] - s[0] + 1).sum();
+        let fold = if m0 > 0 { nu * nu / 4 } else { 0 };
+        let joint = 2 * entries + 8 * nu + nb * ((m1 + nv) * (m1 + 1) + nv * m1) + fold;
+        if pseudo <= joint {
+            Self::PseudoVelocity
+        } else {
+            Self::JointSpace
+        }
+    }
+}
+
+/// $\tilde M$ into `ws.red.mred` (exactly symmetric) on the current positions, after
+/// [`Reduced::form_g`] (which leaves $G$'s rows in `gp`). Overwrites the composite inertias.
+pub(crate) fn project_mass_by_columns(model: &Model, ws: &mut Workspace) {
+    let nv = ws.red.nv();
+    if nv == 0 {
+        return;
+    }
+    composite_inertias(model, ws);
+    let jac = ws.jac.as_slice().as_chunks::<6>().0;
+    let red = &mut ws.red;
+    // Constant block counts give loops the compiler unrolls.
+    let nb = Reduced::lane_blocks(nv);
+    match nb {
+        1 => red.sum_over_columns_1(model, jac, &ws.composite),
+        2 => red.sum_over_columns(2, model, jac, &ws.composite),
+        _ => red.sum_over_columns(nb, model, jac, &ws.composite),
+    }
+    // M~ = N + N^T, exactly symmetric.
+    let n = red.mp.as_flattened();
+    let st = nb * LANES;
+    for (b, col) in red.mred.as_mut_slice().chunks_exact_mut(nv).enumerate() {
+        for (a, x) in col.iter_mut().enumerate() {
+            *x = n[a * st + b] + n[b * st + a];
+        }
+    }
+}
+
+impl Reduced {
+    /// [`sum_over_columns`](Self::sum_over_columns) for $n_v \le$ [`LANES`]: one block per
+    /// row, and the body's $V$ kept in registers while its columns are added.
+    fn sum_over_columns_1(
+        &mut self,
+        model: &Model,
+        jac: &[[f64; 6]],
+        composite: &[crate::spatial::SpatialInertia],
+    ) {
+        let nv = self.nv();
+        debug_assert!(nv <= LANES);
+        let (gp, gzero) = (&self.gp, &self.gzero);
+        let vp = self.vp.as_chunks_mut::<6>().0;
+        // N in registers: all LANES rows (those beyond nv stay zero, as g's padding is).
+        let mut n = [[0.0; LANES]; LANES];
+        for (i, body) in model.bodies.iter().enumerate() {
+            let mut v: [Lanes; 6] = match body.parent {
+                Some(p) => vp[p.0],
+                None => [[0.0; LANES]; 6],
+            };
+            let j = &body.joint;
+            for k in j.u_index..j.u_index + j.nu() {
+                if gzero[k] {
+                    continue;
+                }
+                let s = &jac[k];
+                let f = arr6_force(&composite[i].mul_motion(&motion6(s)));
+                let c = dot6(s, &f);
+                let g: Lanes = gp[k];
+                // y = f^T V_{k-} + c/2 g; N += g^T y.
+                let mut y = scaled_sum(&[0.0; LANES], 0.5 * c, &g);
+                for (vr, &fr) in v.iter().zip(&f) {
+                    y = scaled_sum(&y, fr, vr);
+                }
+                // Every row, even for a unit g: indexed by constants alone, N stays in
+                // registers.
+                n = std::array::from_fn(|a| scaled_sum(&n[a], g[a], &y));
+                v = std::array::from_fn(|r| scaled_sum(&v[r], s[r], &g));
+            }
+            vp[i] = v;
+        }
+        self.mp[..nv].copy_from_slice(&n[..nv]);
+    }
+
+    /// $N$ with $\tilde M = N + N^T$ into [`mp`](Self::mp), rows of $n_b$ lane blocks: the
+    /// same operations in the same order as [`sum_over_columns_1`](Self::sum_over_columns_1),
+    /// through memory.
+    #[inline(always)]
+    fn sum_over_columns(
+        &mut self,
+        nb: usize,
+        model: &Model,
+        jac: &[[f64; 6]],
+        composite: &[crate::spatial::SpatialInertia],
+    ) {
+        let nv = self.nv();
+        let (gp, gzero) = (&self.gp, &self.gzero);
+        let (vp, mp, yp) = (&mut self.vp, &mut self.mp, &mut self.yp);
+        mp.fill([0.0; LANES]);
+        let w = 6 * nb;
+        for (i, body) in model.bodies.iter().enumerate() {
+            let (done, rest) = vp.split_at_mut(i * w);
+            let v = &mut rest[..w];
+            match body.parent {
+                Some(p) => v.copy_from_slice(&done[p.0 * w..p.0 * w + w]),
+                None => v.fill([0.0; LANES]),
+            }
+            let j = &body.joint;
+            for k in j.u_index..j.u_index + j.nu() {
+                if gzero[k] {
+                    continue;
+                }
+                let s = &jac[k];
+                let f = arr6_force(&composite[i].mul_motion(&motion6(s)));
+                let c = dot6(s, &f);
+                let g = &gp[k * nb..k * nb + nb];
+                for (bb, y) in yp.iter_mut().enumerate() {
+                    *y = scaled_sum(&[0.0; LANES], 0.5 * c, &g[bb]);
+                    for (r, &fr) in f.iter().enumerate() {
+                        *y = scaled_sum(y, fr, &v[r * nb + bb]);
+                    }
+                }
+                for (row, &ga) in mp.chunks_exact_mut(nb).zip(g.as_flattened()).take(nv) {
+                    for (out, y) in row.iter_mut().zip(yp.iter()) {
+                        *out = scaled_sum(out, ga, y);
+                    }
+                }
+                for (r, &sr) in s.iter().enumerate() {
+                    for (vb, gb) in v[r * nb..r * nb + nb].iter_mut().zip(g) {
+                        *vb = scaled_sum(vb, sr, gb);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// `a + c x`, lane by lane, as a value.
+#[inline(always)]
+fn scaled_sum(a: &Lanes, c: f64, x: &Lanes) -> Lanes {
+    std::array::from_fn(|l| a[l] + c * x[l])
+}
