@@ -8,7 +8,7 @@ use std::ops::ControlFlow;
 use std::sync::Arc;
 
 use appell::integrate::{OdeSystem, Settings};
-use appell::reduced::reduced_dynamics;
+use appell::reduced::{MassProjection, reduced_dynamics};
 use appell::simulation::{Method, MultibodySystem, SimOptions, simulate};
 use appell::{Model, Workspace};
 use mta_models::assembly::{Assembly, AssemblyConfig};
@@ -58,7 +58,13 @@ fn check(lateral: LateralModel) {
 
     let before = counting_alloc::allocations();
     let mut acc = 0.0;
-    for _ in 0..10 {
+    for round in 0..10 {
+        // Both ways of forming the reduced mass matrix.
+        ws.set_mass_projection(if round % 2 == 0 {
+            MassProjection::PseudoVelocity
+        } else {
+            MassProjection::JointSpace
+        });
         for (t, q, v) in &states {
             let vdot = reduced_dynamics(m, &mut ws, *t, q, v, None).unwrap();
             acc += vdot[0];

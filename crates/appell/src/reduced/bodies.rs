@@ -29,6 +29,34 @@ use super::projection::{LANES, Lanes};
 /// Both give the same matrix up to rounding; they differ in cost. The default of a workspace
 /// is [`MassProjection::cheaper_for`] its model; [`Workspace::set_mass_projection`]
 /// overrides it.
+///
+/// ```
+/// use appell::reduced::{MassProjection, reduced_dynamics};
+/// use appell::{Inertia, JointKind, ModelBuilder, PointVelocity, Transform, Vec3, WORLD, Workspace};
+///
+/// // A Chaplygin sleigh: carriers x, y, heading θ, a knife edge behind the centre of mass.
+/// let mut b = ModelBuilder::new();
+/// b.body("x", Inertia::zero()).body("y", Inertia::zero());
+/// b.body("sleigh", Inertia::diagonal(1.5, Vec3::zeros(), 0.2, 0.2, 0.2));
+/// b.joint("x", JointKind::Prismatic { axis: Vec3::x() }, WORLD, "x", Transform::identity());
+/// b.joint("y", JointKind::Prismatic { axis: Vec3::y() }, "x", "y", Transform::identity());
+/// let yaw = JointKind::Revolute { axis: Vec3::z() };
+/// b.joint("theta", yaw, "y", "sleigh", Transform::identity());
+/// let edge = Vec3::new(-0.3, 0.0, 0.0);
+/// b.constraint(PointVelocity::knife_edge("knife", "sleigh", edge, Vec3::y()));
+/// let model = b.build()?;
+/// let (q, v) = ([0.0, 0.0, 0.4], [1.0, 0.5]);
+///
+/// let mut ws = Workspace::new(&model);
+/// assert_eq!(ws.mass_projection(), MassProjection::cheaper_for(&model));
+/// let mut vdot = Vec::new();
+/// for projection in [MassProjection::PseudoVelocity, MassProjection::JointSpace] {
+///     ws.set_mass_projection(projection);
+///     vdot.push(reduced_dynamics(&model, &mut ws, 0.0, &q, &v, None)?.clone());
+/// }
+/// assert!((&vdot[0] - &vdot[1]).norm() < 1e-12 * vdot[1].norm());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum MassProjection {
@@ -45,7 +73,7 @@ pub enum MassProjection {
 
 impl MassProjection {
     /// The cheaper of the two for `model`, by a count of the operations each needs, in vector
-    /// operations on blocks of [`LANES`] lanes ($n_b = \lceil n_v / 8 \rceil$ blocks per row):
+    /// operations on blocks of eight lanes ($n_b = \lceil n_v / 8 \rceil$ blocks per row):
     /// - [`PseudoVelocity`](Self::PseudoVelocity): per velocity column, $n_b (n_v + 13)$ (the
     ///   block of $f_k^T V$ and $c_k g_k / 2$, the $n_v$ rows of $N$, the six of $V$);
     /// - [`JointSpace`](Self::JointSpace): two per non-zero entry of $M$ at and left of the
