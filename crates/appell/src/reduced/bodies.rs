@@ -152,14 +152,9 @@ impl Reduced {
                 Some(p) => vp[p.0],
                 None => [[0.0; LANES]; 6],
             };
-            let j = &body.joint;
-            for k in j.u_index..j.u_index + j.nu() {
-                if gzero[k] {
-                    continue;
-                }
+            for k in moving_columns(body, gzero) {
                 let s = &jac[k];
-                let f = arr6_force(&composite[i].mul_motion(&motion6(s)));
-                let c = dot6(s, &f);
+                let (f, c) = column_terms(s, &composite[i]);
                 let g: Lanes = gp[k];
                 // y = f^T V_{k-} + c/2 g; N += g^T y.
                 let mut y = scaled_sum(&[0.0; LANES], 0.5 * c, &g);
@@ -199,14 +194,9 @@ impl Reduced {
                 Some(p) => v.copy_from_slice(&done[p.0 * w..p.0 * w + w]),
                 None => v.fill([0.0; LANES]),
             }
-            let j = &body.joint;
-            for k in j.u_index..j.u_index + j.nu() {
-                if gzero[k] {
-                    continue;
-                }
+            for k in moving_columns(body, gzero) {
                 let s = &jac[k];
-                let f = arr6_force(&composite[i].mul_motion(&motion6(s)));
-                let c = dot6(s, &f);
+                let (f, c) = column_terms(s, &composite[i]);
                 let g = &gp[k * nb..k * nb + nb];
                 for (bb, y) in yp.iter_mut().enumerate() {
                     *y = scaled_sum(&[0.0; LANES], 0.5 * c, &g[bb]);
@@ -233,4 +223,21 @@ impl Reduced {
 #[inline(always)]
 fn scaled_sum(a: &Lanes, c: f64, x: &Lanes) -> Lanes {
     std::array::from_fn(|l| a[l] + c * x[l])
+}
+
+/// The velocity columns of `body`'s joint whose row of $G$ is not identically zero.
+#[inline(always)]
+fn moving_columns<'a>(
+    body: &crate::model::Body,
+    gzero: &'a [bool],
+) -> impl Iterator<Item = usize> + 'a {
+    let j = &body.joint;
+    (j.u_index..j.u_index + j.nu()).filter(move |&k| !gzero[k])
+}
+
+/// $f_k = I^c s_k$ and $c_k = s_k^T f_k$ for a Jacobian column $s_k$.
+#[inline(always)]
+fn column_terms(s: &[f64; 6], composite: &crate::spatial::SpatialInertia) -> ([f64; 6], f64) {
+    let f = arr6_force(&composite.mul_motion(&motion6(s)));
+    (f, dot6(s, &f))
 }

@@ -68,8 +68,6 @@ pub(crate) struct Reduced {
     /// rows of $[G\\;\\; g]$ of `d1`.
     pub aug: Vec<f64>,
     pub piv: Vec<usize>,
-    /// The dependent velocities, $D_1$ then $D_0$.
-    pub gcols: Vec<usize>,
     pub work: DMatrix<f64>,
     pub work_b: DVector<f64>,
     pub rows: Vec<usize>,
@@ -157,7 +155,6 @@ impl Reduced {
             amax0: 0.0,
             aug: vec![0.0; m1 * (m1 + nv + 1)],
             piv: vec![0; m1],
-            gcols: vec![0; m],
             work: DMatrix::zeros(m, nu),
             work_b: DVector::zeros(m),
             rows: vec![0; m],
@@ -330,8 +327,6 @@ impl Reduced {
         for (j, &c) in self.indep.iter().enumerate() {
             self.pos[c] = m1 + j;
         }
-        self.gcols[..m1].copy_from_slice(&self.d1);
-        self.gcols[m1..].copy_from_slice(&self.d0);
         self.invert_constant_block()?;
         let a = self.a.as_slice();
         self.amax0 = (0..nu)

@@ -361,30 +361,28 @@ fn reduced_with_u(
         });
     }
     clock.lap(Phase::FiniteCheck);
+    // h, and with constraints h + M w by RNEA at u̇ = w (the joint-space M is not needed).
     if m == 0 {
         bias_current(model, ws);
-        clock.lap(Phase::Bias);
-        let red = &mut ws.red;
-        for k in 0..tau_all.len() {
-            red.tmp[k] = tau_all[k] - ws.h[k];
-        }
-        red.tau = tau_all;
+    } else {
+        let w = std::mem::replace(&mut ws.red.w, DVector::zeros(0));
+        inverse_dynamics_current(model, ws, w.as_slice());
+        ws.red.w = w;
+    }
+    clock.lap(Phase::Bias);
+    let h = if m == 0 { &ws.h } else { &ws.tau };
+    let red = &mut ws.red;
+    // tmp = tau - h - M w
+    for k in 0..tau_all.len() {
+        red.tmp[k] = tau_all[k] - h[k];
+    }
+    red.tau = tau_all;
+    if m == 0 {
         red.vdot.copy_from(&red.tmp);
         cholesky_solve_packed(ws.chol.as_slice(), nu, red.vdot.as_mut_slice());
         red.udot.copy_from(&red.vdot);
         return Ok(());
     }
-    // h + M w by RNEA at u̇ = w: the joint-space M is not needed.
-    let w = std::mem::replace(&mut ws.red.w, DVector::zeros(0));
-    inverse_dynamics_current(model, ws, w.as_slice());
-    ws.red.w = w;
-    clock.lap(Phase::Bias);
-    let red = &mut ws.red;
-    // tmp = tau - h - M w
-    for k in 0..tau_all.len() {
-        red.tmp[k] = tau_all[k] - ws.tau[k];
-    }
-    red.tau = tau_all;
     clock.lap(Phase::Load);
     red.project_force();
     clock.lap(Phase::Projection);
