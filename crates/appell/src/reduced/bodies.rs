@@ -82,7 +82,7 @@ impl MassProjection {
     ///   rows ($m_0 > 0$).
     ///
     /// On the machine-tractor assembly ($n_u = 17$, $n_v = 8$, $m_1 = 5$) the counts are 357
-    /// against 570, and the measured times 0.54 against 0.77 µs (docs/performance.md): it
+    /// against 570, and the measured times 0.54 against 0.75 µs (docs/performance.md): it
     /// takes [`PseudoVelocity`](Self::PseudoVelocity). A tree with many pseudo-velocities and
     /// few constraints ($n_v \approx n_u$) takes [`JointSpace`](Self::JointSpace), whose cost
     /// grows as $n_u^2$ rather than $n_u n_v^2$.
