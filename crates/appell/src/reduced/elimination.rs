@@ -96,8 +96,9 @@ pub(crate) struct Reduced {
     pub gp: Vec<Lanes>,
     /// Scratch of the projections, rows of length $n_v$ in lane blocks: $M_R Z$ ($m_1 + n_v$
     /// rows) and $M$ folded by $T$ ($n_u^2$; used only if [`coupled`](Self::coupled) is not
-    /// empty) for [`MassProjection::JointSpace`]; the bodies' $V_i = J_i G$ (six rows each)
-    /// and the rows of $\tilde M$ and $z_k$ for [`MassProjection::PseudoVelocity`].
+    /// empty) for [`MassProjection::JointSpace`]; the bodies' $V_i = J_i G$ (six rows each),
+    /// the rows of $N$ ($\tilde M = N + N^T$) and one column's
+    /// $\frac12 c_k g_k + f_k^T V_{k^-}$ for [`MassProjection::PseudoVelocity`].
     pub mzp: Vec<Lanes>,
     pub mf: Vec<f64>,
     pub vp: Vec<Lanes>,
