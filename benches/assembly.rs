@@ -26,7 +26,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use appell::integrate::OdeSystem;
-use appell::reduced::{choose_partition, pseudo_from_velocities, reduced_dynamics};
+use appell::reduced::{MassProjection, choose_partition, pseudo_from_velocities, reduced_dynamics};
 use appell::simulation::MultibodySystem;
 use appell::{State, Workspace};
 use criterion::Criterion;
@@ -116,6 +116,12 @@ fn case(sower: bool, flat: bool) -> Case {
 fn prepared(c: &Case) -> Workspace {
     let m = &c.assembly.model;
     let mut ws = Workspace::new(m);
+    // `MTA_BENCH_PROJECTION=joint|pseudo` overrides the model's choice of the mass projection.
+    match std::env::var("MTA_BENCH_PROJECTION").as_deref() {
+        Ok("joint") => ws.set_mass_projection(MassProjection::JointSpace),
+        Ok("pseudo") => ws.set_mass_projection(MassProjection::PseudoVelocity),
+        _ => {}
+    }
     choose_partition(m, &mut ws, c.mid.t, &c.mid.q).expect("partition");
     reduced_dynamics(m, &mut ws, c.mid.t, &c.mid.q, &c.mid.v, None).expect("rhs");
     ws

@@ -71,32 +71,64 @@ pub enum MassProjection {
     JointSpace,
 }
 
+/// The `f64` lanes of the widest vector registers this build targets (8 with AVX-512, 4 with
+/// AVX, 2 otherwise): how many vector instructions one operation on a block of
+/// [`LANES`] costs.
+pub(crate) const VECTOR_LANES: usize = if cfg!(target_feature = "avx512f") {
+    8
+} else if cfg!(target_feature = "avx") {
+    4
+} else {
+    2
+};
+
 impl MassProjection {
-    /// The cheaper of the two for `model`, by a count of the operations each needs, in vector
-    /// operations on blocks of eight lanes ($n_b = \lceil n_v / 8 \rceil$ blocks per row):
-    /// - [`PseudoVelocity`](Self::PseudoVelocity): per velocity column, $n_b (n_v + 13)$ (the
-    ///   block of $f_k^T V$ and $c_k g_k / 2$, the $n_v$ rows of $N$, the six of $V$);
-    /// - [`JointSpace`](Self::JointSpace): two per non-zero entry of $M$ at and left of the
-    ///   diagonal and eight per column (CRBA's six-vector products), $n_b (m_1 + n_v)(m_1 + 1)$
-    ///   for $M_R Z$, $n_b n_v m_1$ for $X^T Y$, and $n_u^2 / 4$ for the fold of the constant
-    ///   rows ($m_0 > 0$).
+    /// The cheaper of the two for `model` on the vector width this build targets, by a count
+    /// of vector instructions: operations on blocks of eight lanes ($n_b = \lceil n_v / 8
+    /// \rceil$ blocks per row) cost $r = 8 / w$ instructions each for registers of $w$
+    /// lanes (AVX-512: $w = 8$, AVX: 4, SSE2: 2), six-vector products one each.
+    /// - [`PseudoVelocity`](Self::PseudoVelocity): per velocity column, $n_b (n_v + 13)$
+    ///   block operations (the block of $f_k^T V$ and $c_k g_k / 2$, the $n_v$ rows of $N$,
+    ///   the six of $V$), half as much again when its one-block kernel's $n_v + 6$ rows
+    ///   of $r$ registers each exceed the register file (32 with AVX-512, else 16) and
+    ///   spill;
+    /// - [`JointSpace`](Self::JointSpace): two six-vector products per non-zero entry of $M$
+    ///   at and left of the diagonal and eight per column (CRBA), then block operations:
+    ///   $n_b (m_1 + n_v)(m_1 + 1)$ for $M_R Z$, $n_b n_v m_1$ for $X^T Y$, and $n_u^2 / 4$
+    ///   for the fold of the constant rows ($m_0 > 0$).
     ///
     /// On the machine-tractor assembly ($n_u = 17$, $n_v = 8$, $m_1 = 5$) the counts are 357
-    /// against 570, and the measured times 0.54 against 0.75 µs (docs/performance.md): it
-    /// takes [`PseudoVelocity`](Self::PseudoVelocity). A tree with many pseudo-velocities and
-    /// few constraints ($n_v \approx n_u$) takes [`JointSpace`](Self::JointSpace), whose cost
-    /// grows as $n_u^2$ rather than $n_u n_v^2$.
+    /// against 570 with AVX-512, where it takes [`PseudoVelocity`](Self::PseudoVelocity)
+    /// (the whole right-hand side 5 % faster on a Zen 4 core), and 1 071 against 760 with
+    /// AVX, 2 142 against 1 140 with SSE2, where it takes [`JointSpace`](Self::JointSpace)
+    /// (6 % and 8 % faster on a Zen 1 core; docs/performance.md). A tree with many pseudo-velocities and few constraints
+    /// ($n_v \approx n_u$) takes [`JointSpace`](Self::JointSpace) on any build, its cost
+    /// growing as $n_u^2$ rather than $n_u n_v^2$. The two agree to rounding, not bit for
+    /// bit: fix the choice with [`Workspace::set_mass_projection`] for the same bits from
+    /// builds for different targets.
     pub fn cheaper_for(model: &Model) -> Self {
+        Self::cheaper_at_width(model, VECTOR_LANES)
+    }
+
+    /// [`cheaper_for`](Self::cheaper_for) for vector registers of `width` lanes of `f64`
+    /// (clamped to 1-8), whatever this build targets: to choose for another machine.
+    pub fn cheaper_at_width(model: &Model, width: usize) -> Self {
         let (nu, nv) = (model.nu(), model.nv());
         let (mut m0, mut m1) = (0, 0);
         for c in model.constraints() {
             *(if c.constant_rows() { &mut m0 } else { &mut m1 }) += c.dim();
         }
-        let nb = Reduced::lane_blocks(nv);
-        let pseudo = nu * nb * (nv + 13);
+        let width = width.clamp(1, LANES);
+        let (nb, r) = (Reduced::lane_blocks(nv), LANES / width);
+        // The one-block kernel keeps nv + 6 rows of blocks in registers (32 with AVX-512,
+        // 16 below): beyond them it spills, half as dear again (measured, see above).
+        let registers = if width == LANES { 32 } else { 16 };
+        let spills = nb == 1 && (nv + 6) * r > registers;
+        let pseudo = nu * nb * (nv + 13) * r * if spills { 3 } else { 2 } / 2;
         let entries: usize = model.plan.starts.iter().map(|s| s[3] - s[0] + 1).sum();
         let fold = if m0 > 0 { nu * nu / 4 } else { 0 };
-        let joint = 2 * entries + 8 * nu + nb * ((m1 + nv) * (m1 + 1) + nv * m1) + fold;
+        let blocks = nb * ((m1 + nv) * (m1 + 1) + nv * m1) + fold;
+        let joint = 2 * entries + 8 * nu + blocks * r;
         if pseudo <= joint {
             Self::PseudoVelocity
         } else {
