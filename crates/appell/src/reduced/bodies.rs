@@ -89,9 +89,8 @@ impl MassProjection {
     /// lanes (AVX-512: $w = 8$, AVX: 4, SSE2: 2), six-vector products one each.
     /// - [`PseudoVelocity`](Self::PseudoVelocity): per velocity column, $n_b (n_v + 13)$
     ///   block operations (the block of $f_k^T V$ and $c_k g_k / 2$, the $n_v$ rows of $N$,
-    ///   the six of $V$), half as much again when its one-block kernel's $n_v + 6$ rows
-    ///   of $r$ registers each exceed the register file (32 with AVX-512, else 16) and
-    ///   spill;
+    ///   the six of $V$), a quarter more when its one-block kernel's $n_v + 6$ rows of
+    ///   $r$ registers each exceed the register file (32 with AVX-512, else 16) and spill;
     /// - [`JointSpace`](Self::JointSpace): two six-vector products per non-zero entry of $M$
     ///   at and left of the diagonal and eight per column (CRBA), then block operations:
     ///   $n_b (m_1 + n_v)(m_1 + 1)$ for $M_R Z$, $n_b n_v m_1$ for $X^T Y$, and $n_u^2 / 4$
@@ -99,9 +98,9 @@ impl MassProjection {
     ///
     /// On the machine-tractor assembly ($n_u = 17$, $n_v = 8$, $m_1 = 5$) the counts are 357
     /// against 570 with AVX-512, where it takes [`PseudoVelocity`](Self::PseudoVelocity)
-    /// (the whole right-hand side 5 % faster on a Zen 4 core), and 1 071 against 760 with
-    /// AVX, 2 142 against 1 140 with SSE2, where it takes [`JointSpace`](Self::JointSpace)
-    /// (6 % and 8 % faster on a Zen 1 core; docs/performance.md). A tree with many pseudo-velocities and few constraints
+    /// (the whole right-hand side 5 % faster on a Zen 4 core), and 892 against 760 with
+    /// AVX, 1 785 against 1 140 with SSE2, where it takes [`JointSpace`](Self::JointSpace)
+    /// (2 % and 5 % faster on a Zen 1 core; docs/performance.md). A tree with many pseudo-velocities and few constraints
     /// ($n_v \approx n_u$) takes [`JointSpace`](Self::JointSpace) on any build, its cost
     /// growing as $n_u^2$ rather than $n_u n_v^2$. The two agree to rounding, not bit for
     /// bit: fix the choice with [`Workspace::set_mass_projection`] for the same bits from
@@ -121,10 +120,10 @@ impl MassProjection {
         let width = width.clamp(1, LANES);
         let (nb, r) = (Reduced::lane_blocks(nv), LANES / width);
         // The one-block kernel keeps nv + 6 rows of blocks in registers (32 with AVX-512,
-        // 16 below): beyond them it spills, half as dear again (measured, see above).
+        // 16 below): beyond them it spills, a quarter dearer (measured, see above).
         let registers = if width == LANES { 32 } else { 16 };
         let spills = nb == 1 && (nv + 6) * r > registers;
-        let pseudo = nu * nb * (nv + 13) * r * if spills { 3 } else { 2 } / 2;
+        let pseudo = nu * nb * (nv + 13) * r * if spills { 5 } else { 4 } / 4;
         let entries: usize = model.plan.starts.iter().map(|s| s[3] - s[0] + 1).sum();
         let fold = if m0 > 0 { nu * nu / 4 } else { 0 };
         let blocks = nb * ((m1 + nv) * (m1 + 1) + nv * m1) + fold;
@@ -150,7 +149,7 @@ pub(crate) fn project_mass_by_columns(model: &Model, ws: &mut Workspace) {
     // Constant block counts give loops the compiler unrolls.
     let nb = Reduced::lane_blocks(nv);
     match nb {
-        1 => red.sum_over_columns_1(model, jac, &ws.composite),
+        1 => red.sum_over_columns_narrow::<VECTOR_LANES>(model, jac, &ws.composite),
         2 => red.sum_over_columns(2, model, jac, &ws.composite),
         _ => red.sum_over_columns(nb, model, jac, &ws.composite),
     }
@@ -165,46 +164,116 @@ pub(crate) fn project_mass_by_columns(model: &Model, ws: &mut Workspace) {
 }
 
 impl Reduced {
-    /// [`sum_over_columns`](Self::sum_over_columns) for $n_v \le$ [`LANES`]: one block per
-    /// row, and the body's $V$ kept in registers while its columns are added.
-    fn sum_over_columns_1(
+    /// [`sum_over_columns`](Self::sum_over_columns) for $n_v \le$ [`LANES`] with the rows
+    /// in registers, `W` lanes of every row at a time (lanes `W p .. W p + W` in pass $p$),
+    /// `W` being one vector register's lanes ([`VECTOR_LANES`]). In one pass (`W` =
+    /// [`LANES`]) the body's $V$ and the rows of $N$ stay in registers while its columns are
+    /// added, $n_v + 6$ registers. In narrower passes, which have 16 registers, that would
+    /// spill: $f_k$, $c_k$ are formed once beforehand, and each pass runs down the tree for
+    /// the $y_k = f_k^T V_{k^-} + \frac12 c_k g_k$ (the six rows of $V$ in registers), then
+    /// over the columns for $N = \sum_k g_k^T y_k$ (the rows of $N$ in registers). Every
+    /// lane sees the same operations in the same order whatever `W`: the result does not
+    /// depend on it.
+    fn sum_over_columns_narrow<const W: usize>(
         &mut self,
         model: &Model,
         jac: &[[f64; 6]],
         composite: &[crate::spatial::SpatialInertia],
     ) {
         let nv = self.nv();
-        debug_assert!(nv <= LANES);
+        debug_assert!(nv <= LANES && LANES.is_multiple_of(W));
+        let passes = nv.div_ceil(W);
+        if passes == 1 {
+            return self.sum_over_columns_fused::<W>(model, jac, composite);
+        }
+        for (i, body) in model.bodies.iter().enumerate() {
+            for k in moving_columns(body, &self.gzero) {
+                let (f, c) = column_terms(&jac[k], &composite[i]);
+                self.fc[k] = [f[0], f[1], f[2], f[3], f[4], f[5], 0.5 * c, 0.0];
+            }
+        }
+        for pass in 0..passes {
+            let lo = pass * W;
+            let lanes = |x: &Lanes| -> [f64; W] { std::array::from_fn(|l| x[lo + l]) };
+            let (gp, gzero, fc) = (&self.gp, &self.gzero, &self.fc);
+            let vp = self.vp.as_chunks_mut::<6>().0;
+            for (i, body) in model.bodies.iter().enumerate() {
+                let mut v: [[f64; W]; 6] = match body.parent {
+                    Some(p) => std::array::from_fn(|r| lanes(&vp[p.0][r])),
+                    None => [[0.0; W]; 6],
+                };
+                for k in moving_columns(body, gzero) {
+                    let (s, t) = (&jac[k], &fc[k]);
+                    let g = lanes(&gp[k]);
+                    let mut y = scaled_sum(&[0.0; W], t[6], &g);
+                    for (vr, &fr) in v.iter().zip(t) {
+                        y = scaled_sum(&y, fr, vr);
+                    }
+                    self.yc[k][lo..lo + W].copy_from_slice(&y);
+                    v = std::array::from_fn(|r| scaled_sum(&v[r], s[r], &g));
+                }
+                for (dst, src) in vp[i].iter_mut().zip(&v) {
+                    dst[lo..lo + W].copy_from_slice(src);
+                }
+            }
+            // N += g_k^T y_k in the same order of k as above (every row, even for a unit g:
+            // indexed by constants alone, N stays in registers).
+            let mut n = [[0.0; W]; LANES];
+            for body in &model.bodies {
+                for k in moving_columns(body, gzero) {
+                    let (gk, y) = (&gp[k], lanes(&self.yc[k]));
+                    n = std::array::from_fn(|a| scaled_sum(&n[a], gk[a], &y));
+                }
+            }
+            for (dst, src) in self.mp[..nv].iter_mut().zip(&n) {
+                dst[lo..lo + W].copy_from_slice(src);
+            }
+        }
+    }
+
+    /// The one-pass case of [`sum_over_columns_narrow`](Self::sum_over_columns_narrow).
+    #[inline(always)]
+    fn sum_over_columns_fused<const W: usize>(
+        &mut self,
+        model: &Model,
+        jac: &[[f64; 6]],
+        composite: &[crate::spatial::SpatialInertia],
+    ) {
+        let nv = self.nv();
+        let lanes = |x: &Lanes| -> [f64; W] { std::array::from_fn(|l| x[l]) };
         let (gp, gzero) = (&self.gp, &self.gzero);
         let vp = self.vp.as_chunks_mut::<6>().0;
         // N in registers: all LANES rows (those beyond nv stay zero, as g's padding is).
-        let mut n = [[0.0; LANES]; LANES];
+        let mut n = [[0.0; W]; LANES];
         for (i, body) in model.bodies.iter().enumerate() {
-            let mut v: [Lanes; 6] = match body.parent {
-                Some(p) => vp[p.0],
-                None => [[0.0; LANES]; 6],
+            let mut v: [[f64; W]; 6] = match body.parent {
+                Some(p) => std::array::from_fn(|r| lanes(&vp[p.0][r])),
+                None => [[0.0; W]; 6],
             };
             for k in moving_columns(body, gzero) {
                 let s = &jac[k];
                 let (f, c) = column_terms(s, &composite[i]);
-                let g: Lanes = gp[k];
+                let gk: &Lanes = &gp[k];
+                let g = lanes(gk);
                 // y = f^T V_{k-} + c/2 g; N += g^T y.
-                let mut y = scaled_sum(&[0.0; LANES], 0.5 * c, &g);
+                let mut y = scaled_sum(&[0.0; W], 0.5 * c, &g);
                 for (vr, &fr) in v.iter().zip(&f) {
                     y = scaled_sum(&y, fr, vr);
                 }
-                // Every row, even for a unit g: indexed by constants alone, N stays in
-                // registers.
-                n = std::array::from_fn(|a| scaled_sum(&n[a], g[a], &y));
+                n = std::array::from_fn(|a| scaled_sum(&n[a], gk[a], &y));
                 v = std::array::from_fn(|r| scaled_sum(&v[r], s[r], &g));
             }
-            vp[i] = v;
+            for (dst, src) in vp[i].iter_mut().zip(&v) {
+                dst[..W].copy_from_slice(src);
+            }
         }
-        self.mp[..nv].copy_from_slice(&n[..nv]);
+        for (dst, src) in self.mp[..nv].iter_mut().zip(&n) {
+            dst[..W].copy_from_slice(src);
+        }
     }
 
     /// $N$ with $\tilde M = N + N^T$ into [`mp`](Self::mp), rows of $n_b$ lane blocks: the
-    /// same operations in the same order as [`sum_over_columns_1`](Self::sum_over_columns_1),
+    /// same operations in the same order as [`sum_over_columns_narrow`](Self::sum_over_columns_narrow),
     /// through memory.
     #[inline(always)]
     fn sum_over_columns(
@@ -253,7 +322,7 @@ impl Reduced {
 
 /// `a + c x`, lane by lane, as a value.
 #[inline(always)]
-fn scaled_sum(a: &Lanes, c: f64, x: &Lanes) -> Lanes {
+fn scaled_sum<const W: usize>(a: &[f64; W], c: f64, x: &[f64; W]) -> [f64; W] {
     std::array::from_fn(|l| a[l] + c * x[l])
 }
 
@@ -272,4 +341,96 @@ fn moving_columns<'a>(
 fn column_terms(s: &[f64; 6], composite: &crate::spatial::SpatialInertia) -> ([f64; 6], f64) {
     let f = arr6_force(&composite.mul_motion(&motion6(s)));
     (f, dot6(s, &f))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reduced::reduced_dynamics;
+    use crate::{Inertia, JointKind, ModelBuilder, PointVelocity, Transform, Vec3, WORLD};
+
+    /// A sleigh (knife edge) carrying a branched arm: $n_u = 9$, one row, $n_v = 8$.
+    fn sleigh_with_arm() -> Model {
+        let mut b = ModelBuilder::new();
+        b.body("x", Inertia::zero()).body("y", Inertia::zero());
+        b.body(
+            "sleigh",
+            Inertia::diagonal(1.5, Vec3::new(0.1, 0.0, 0.0), 0.2, 0.3, 0.4),
+        );
+        let prismatic = |axis| JointKind::Prismatic { axis };
+        b.joint("x", prismatic(Vec3::x()), WORLD, "x", Transform::identity());
+        b.joint("y", prismatic(Vec3::y()), "x", "y", Transform::identity());
+        let yaw = JointKind::Revolute { axis: Vec3::z() };
+        b.joint("theta", yaw, "y", "sleigh", Transform::identity());
+        let axes = [
+            Vec3::new(0.3, 0.8, 0.1),
+            Vec3::x(),
+            Vec3::new(-0.5, 0.2, 0.9),
+            Vec3::y(),
+            Vec3::new(0.6, -0.6, 0.4),
+            Vec3::z(),
+        ];
+        let parents = ["sleigh", "a0", "a1", "a0", "a3", "a4"];
+        for (i, (axis, parent)) in axes.iter().zip(parents).enumerate() {
+            let name = format!("a{i}");
+            let com = Vec3::new(0.2, 0.05 * i as f64, -0.1);
+            b.body(
+                &name,
+                Inertia::diagonal(1.0 + i as f64, com, 0.05, 0.07, 0.09),
+            );
+            let place = Transform::from_xyz_rpy(
+                Vec3::new(0.3, -0.1 * i as f64, 0.2),
+                Vec3::new(0.1 * i as f64, -0.2, 0.3),
+            );
+            let joint = JointKind::Revolute {
+                axis: axis.normalize(),
+            };
+            b.joint(format!("j{i}"), joint, parent, &name, place);
+        }
+        let edge = Vec3::new(-0.3, 0.0, 0.0);
+        b.constraint(PointVelocity::knife_edge(
+            "knife",
+            "sleigh",
+            edge,
+            Vec3::y(),
+        ));
+        b.build().expect("model")
+    }
+
+    /// The one-block kernel's rows of $N$ with `W` lanes per pass.
+    fn rows_of_n<const W: usize>(model: &Model, ws: &mut Workspace) -> Vec<Lanes> {
+        composite_inertias(model, ws);
+        let jac = ws.jac.as_slice().as_chunks::<6>().0;
+        ws.red.mp.fill([0.0; LANES]);
+        ws.red.fc.fill([f64::NAN; LANES]);
+        ws.red
+            .sum_over_columns_narrow::<W>(model, jac, &ws.composite);
+        ws.red.mp[..ws.red.nv()].to_vec()
+    }
+
+    #[test]
+    fn the_column_kernel_gives_the_same_bits_at_every_width() {
+        let model = sleigh_with_arm();
+        assert_eq!(model.nv(), 8);
+        let q: Vec<f64> = (0..model.nq())
+            .map(|i| 0.7 * (i as f64 + 1.0).sin())
+            .collect();
+        let v: Vec<f64> = (0..model.nv()).map(|i| (0.3 * i as f64).cos()).collect();
+        let mut ws = Workspace::new(&model);
+        ws.set_mass_projection(MassProjection::PseudoVelocity);
+        reduced_dynamics(&model, &mut ws, 0.0, &q, &v, None).expect("rhs");
+        let wide = rows_of_n::<8>(&model, &mut ws);
+        assert!(wide.iter().flatten().all(|x| x.is_finite()));
+        assert!(wide.iter().flatten().any(|&x| x != 0.0));
+        // Bitwise: the same operations on every lane whatever the width.
+        assert_eq!(rows_of_n::<4>(&model, &mut ws), wide);
+        assert_eq!(rows_of_n::<2>(&model, &mut ws), wide);
+        assert_eq!(rows_of_n::<1>(&model, &mut ws), wide);
+        // And N + N^T is the projected joint-space mass matrix.
+        let mred = ws.reduced_mass_matrix().clone();
+        ws.set_mass_projection(MassProjection::JointSpace);
+        reduced_dynamics(&model, &mut ws, 0.0, &q, &v, None).expect("rhs");
+        let err = (&mred - ws.reduced_mass_matrix()).abs().max();
+        assert!(err < 1e-12 * ws.reduced_mass_matrix().abs().max(), "{err}");
+    }
 }

@@ -104,6 +104,11 @@ pub(crate) struct Reduced {
     pub vp: Vec<Lanes>,
     pub mp: Vec<Lanes>,
     pub yp: Vec<Lanes>,
+    /// Per velocity column $k$, for the narrow passes of
+    /// [`MassProjection::PseudoVelocity`]'s one-block kernel: $f_k$ and $c_k / 2$ (lane 7
+    /// unused), and $y_k = f_k^T V_{k^-} + \frac12 c_k g_k$.
+    pub fc: Vec<Lanes>,
+    pub yc: Vec<Lanes>,
     /// Per velocity: its row of $G$ is zero whatever the state (a dependent velocity of the
     /// constant rows that $P$ leaves without terms, such as a driven joint's).
     pub gzero: Vec<bool>,
@@ -175,6 +180,8 @@ impl Reduced {
             vp: vec![[0.0; LANES]; 6 * model.n_bodies() * Self::lane_blocks(nv)],
             mp: vec![[0.0; LANES]; nv * Self::lane_blocks(nv)],
             yp: vec![[0.0; LANES]; Self::lane_blocks(nv)],
+            fc: vec![[0.0; LANES]; nu],
+            yc: vec![[0.0; LANES]; nu],
             gzero: vec![false; nu],
             projection: MassProjection::cheaper_for(model),
             ilanes: vec![[0; LANES]; Self::lane_blocks(nv)],
