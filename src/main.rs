@@ -44,6 +44,11 @@ enum Command {
         /// instead of the tables.
         #[arg(long)]
         json: bool,
+        /// Runs of the assembly besides the nominal one whose relative tolerance differs by
+        /// 1e-6, 2e-6, ... (relative): the spread of the figures 12-13 metrics over them goes
+        /// into metrics.json ("ensemble") and report.md. 0: none; at most 256.
+        #[arg(long, default_value_t = mta::reproduce::DEFAULT_ENSEMBLE, value_name = "N")]
+        ensemble: usize,
     },
     /// Simulate a scenario of the assembly (`.toml`: DIR/timeseries.csv and
     /// DIR/summary.json), or the passive motion of a URDF tree under gravity (CSV).
@@ -202,7 +207,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
             duration,
             quiet,
             json,
+            ensemble,
         } => {
+            if ensemble > 256 {
+                return Err(CliError::Argument {
+                    option: "--ensemble",
+                    value: ensemble.to_string(),
+                    reason: "must be at most 256",
+                }
+                .into());
+            }
             if !(duration.is_finite() && duration >= 2.0) {
                 return Err(CliError::Argument {
                     option: "--duration",
@@ -216,6 +230,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 &out,
                 &mta::reproduce::Figure::ALL,
                 duration,
+                ensemble,
                 &bars,
                 |_, table| {
                     if !(quiet || json) {
@@ -228,6 +243,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             if json {
                 print_stdout(&format!("{}\n", rep.to_json()))?;
             } else if !quiet {
+                print_stdout(&mta::reproduce::ensemble_table(&rep))?;
                 print_stdout(&format!("wrote {}\n", out.join("report.md").display()))?;
             }
             Ok(())

@@ -8,7 +8,9 @@
 //! peak; the seedbed's harmonics (12.7, 24.8 Hz) match neither (see docs/reproduction.md).
 //!
 //! Each figure yields a CSV of its curves, a picture and a table of metrics
-//! `{"<metric>": {"paper": number or null, "ours": number, "unit": "..."}}`.
+//! `{"<metric>": {"paper": number or null, "ours": number, "unit": "..."}}`; the assembly's
+//! metrics (figures 12 and 13) also carry `"ensemble": {"runs", "median", "min", "max"}`,
+//! their spread over runs that differ only in the integrator's tolerance ([`add_ensemble`]).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -92,6 +94,43 @@ pub struct Metric {
     pub ours: f64,
     /// Unit.
     pub unit: &'static str,
+    /// Over the ensemble of runs that differ only in the integrator's tolerance, if it was
+    /// run ([`add_ensemble`]; the assembly's figures 12 and 13).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ensemble: Option<Spread>,
+}
+
+/// The spread of a metric over an ensemble of runs.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Spread {
+    /// Runs with a finite value (the nominal one included).
+    pub runs: usize,
+    /// Median (of an even count, the mean of the middle two).
+    pub median: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+impl Spread {
+    /// Of the finite entries of `values`; `None` if there are none.
+    pub fn of(values: &[f64]) -> Option<Self> {
+        let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let median = match n {
+            0 => return None,
+            _ if n % 2 == 1 => v[n / 2],
+            _ => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+        };
+        Some(Self {
+            runs: n,
+            median,
+            min: v[0],
+            max: v[n - 1],
+        })
+    }
 }
 
 /// Metrics of one figure by name.
@@ -169,6 +208,13 @@ impl Case {
 }
 
 impl Case {
+    /// The same case with the integrator's relative tolerance scaled by `factor`: a
+    /// different sequence of steps, the same equations.
+    pub fn with_rtol_factor(&self, factor: f64) -> Self {
+        let mut c = self.clone();
+        c.options.rtol *= factor;
+        c
+    }
     /// `assembly` with the sower, else `tractor`.
     pub fn name(&self) -> &'static str {
         if self.config.sower.is_some() {
@@ -283,7 +329,12 @@ pub fn psd_of(record: &Record, name: &str) -> Result<Psd, ReproduceError> {
 }
 
 fn m(paper: Option<f64>, ours: f64, unit: &'static str) -> Metric {
-    Metric { paper, ours, unit }
+    Metric {
+        paper,
+        ours,
+        unit,
+        ensemble: None,
+    }
 }
 
 fn max_abs(x: &[f64]) -> f64 {
@@ -609,6 +660,104 @@ pub fn reproduce_figures_with(
     Ok(Reproduction { metrics: all })
 }
 
+/// Runs in the ensemble of `mta reproduce` besides the nominal one.
+pub const DEFAULT_ENSEMBLE: usize = 8;
+
+/// The factors of the integrator's relative tolerance in an ensemble of `n` runs:
+/// $1 + 10^{-6}$, $1 - 10^{-6}$, $1 + 2 \cdot 10^{-6}$, $1 - 2 \cdot 10^{-6}$, ...
+pub fn ensemble_factors(n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            let k = (i / 2 + 1) as f64 * 1e-6;
+            if i % 2 == 0 { 1.0 + k } else { 1.0 - k }
+        })
+        .collect()
+}
+
+/// Adds to the metrics of `rep`'s figures of the assembly (12 and 13) their [`Spread`] over
+/// the nominal run and `runs` more whose relative tolerance is scaled by
+/// [`ensemble_factors`]: a different sequence of steps, the same equations. The assembly on
+/// the ploughed field passes rounding-level differences on from one wheel landing to the
+/// next (docs/reproduction.md, "How reproducible these spectral numbers are"), so a single
+/// run's spectral metrics hold to tens of percent; the ensemble says how far. The runs go in
+/// parallel; an interruption stops them ([`ReproduceError::Interrupted`]).
+pub fn add_ensemble(
+    rep: &mut Reproduction,
+    duration: f64,
+    runs: usize,
+    bars: &Bars,
+) -> Result<(), ReproduceError> {
+    use rayon::prelude::*;
+    let figures: Vec<Figure> = rep
+        .metrics
+        .keys()
+        .copied()
+        .filter(|f| f.needs_sower())
+        .collect();
+    if runs == 0 || figures.is_empty() {
+        return Ok(());
+    }
+    let nominal = Case::paper(true, duration);
+    let bar = bars.count("ensemble runs", runs);
+    let per_run: Vec<BTreeMap<Figure, Metrics>> = ensemble_factors(runs)
+        .par_iter()
+        .map(|&factor| {
+            let r = run_case(&nominal.with_rtol_factor(factor))?;
+            let ms = figures
+                .iter()
+                .map(|&fig| Ok((fig, metrics(fig, &r)?)))
+                .collect::<Result<BTreeMap<_, _>, ReproduceError>>();
+            bar.inc(1);
+            ms
+        })
+        .collect::<Result<_, _>>()?;
+    bar.finish_and_clear();
+    for fig in figures {
+        let ms = rep.metrics.get_mut(&fig).expect("a figure of rep");
+        for (name, mt) in ms.iter_mut() {
+            let others = per_run
+                .iter()
+                .filter_map(|r| Some(r.get(&fig)?.get(name)?.ours));
+            let values: Vec<f64> = std::iter::once(mt.ours).chain(others).collect();
+            mt.ensemble = Spread::of(&values);
+        }
+    }
+    Ok(())
+}
+
+/// The ensemble's spreads as a printed table (empty without an ensemble).
+pub fn ensemble_table(rep: &Reproduction) -> String {
+    let mut s = String::new();
+    for (fig, ms) in &rep.metrics {
+        let rows: Vec<_> = ms
+            .iter()
+            .filter_map(|(n, m)| Some((n, m.ensemble?, m.unit)))
+            .collect();
+        if let Some((_, first, _)) = rows.first() {
+            let _ = writeln!(
+                s,
+                "{} — over {} runs (relative tolerance × 1 ± k·1e-6)",
+                fig.name(),
+                first.runs
+            );
+            let _ = writeln!(
+                s,
+                "{:<30} {:>12} {:>12} {:>12}  unit",
+                "quantity", "median", "min", "max"
+            );
+            for (name, e, unit) in rows {
+                let _ = writeln!(
+                    s,
+                    "{name:<30} {:>12.4} {:>12.4} {:>12.4}  {unit}",
+                    e.median, e.min, e.max
+                );
+            }
+            s.push('\n');
+        }
+    }
+    s
+}
+
 /// Runs `case` with a bar of its simulated time.
 fn run_with_bar(case: &Case, bars: &Bars) -> Result<Record, ReproduceError> {
     let bar = bars.time(&format!("{} run", case.name()), case.options.duration);
@@ -639,9 +788,10 @@ pub fn reproduce(
     out: &Path,
     figures: &[Figure],
     duration: f64,
+    ensemble: usize,
     on_figure: impl FnMut(Figure, &str),
 ) -> Result<Reproduction, ReproduceError> {
-    reproduce_with(out, figures, duration, &Bars::hidden(), on_figure)
+    reproduce_with(out, figures, duration, ensemble, &Bars::hidden(), on_figure)
 }
 
 /// [`reproduce`] with progress bars (see [`reproduce_figures_with`]). Every file is written
@@ -651,10 +801,12 @@ pub fn reproduce_with(
     out: &Path,
     figures: &[Figure],
     duration: f64,
+    ensemble: usize,
     bars: &Bars,
     on_figure: impl FnMut(Figure, &str),
 ) -> Result<Reproduction, ReproduceError> {
-    let rep = reproduce_figures_with(out, figures, duration, bars, on_figure)?;
+    let mut rep = reproduce_figures_with(out, figures, duration, bars, on_figure)?;
+    add_ensemble(&mut rep, duration, ensemble, bars)?;
     let run = run_with_bar(&Case::paper(true, duration.min(10.0)), bars)?;
     via_tmp(&out.join("assembly.gif"), |tmp| {
         crate::figures::animate(&run, tmp)
@@ -694,10 +846,33 @@ pub fn report_markdown(rep: &Reproduction, duration: f64) -> String {
             fig.name(),
             fig.name()
         );
-        let _ = writeln!(s, "| quantity | paper | ours | unit |\n|---|---|---|---|");
+        let runs = ms.values().find_map(|m| m.ensemble).map(|e| e.runs);
+        match runs {
+            None => {
+                let _ = writeln!(s, "| quantity | paper | ours | unit |\n|---|---|---|---|");
+            }
+            Some(n) => {
+                let _ = writeln!(
+                    s,
+                    "| quantity | paper | ours | median over {n} runs [min, max] | unit |\n\
+                     |---|---|---|---|---|"
+                );
+            }
+        }
         for (name, mt) in ms {
             let paper = mt.paper.map_or("—".to_string(), |p| format!("{p}"));
-            let _ = writeln!(s, "| {name} | {paper} | {:.4} | {} |", mt.ours, mt.unit);
+            let spread = match (runs, mt.ensemble) {
+                (None, _) => String::new(),
+                (Some(_), Some(e)) => {
+                    format!(" {:.4} [{:.4}, {:.4}] |", e.median, e.min, e.max)
+                }
+                (Some(_), None) => " — |".to_string(),
+            };
+            let _ = writeln!(
+                s,
+                "| {name} | {paper} | {:.4} |{spread} {} |",
+                mt.ours, mt.unit
+            );
         }
         s.push('\n');
     }

@@ -672,6 +672,19 @@ const CASES: &[Case] = &[
         args: &["reproduce", "--out", "{D}/repro", "--duration", "1"],
         needles: &["--duration", "2 s"],
     },
+    // An ensemble beyond the cap, and one that is no count.
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &["reproduce", "--out", "{D}/repro", "--ensemble", "257"],
+        needles: &["--ensemble", "257", "at most 256"],
+    },
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &["reproduce", "--out", "{D}/repro", "--ensemble", "many"],
+        needles: &["--ensemble"],
+    },
 ];
 
 fn scratch() -> PathBuf {

@@ -57,3 +57,64 @@ fn assembly_on_the_ploughed_field() {
     // Smaller vertical oscillations than the tractor's (Fig. 12 b against Fig. 9 b).
     assert!(ours(&f12, "vz_amplitude") < ours(&f12, "tractor_vz_amplitude"));
 }
+
+#[test]
+fn spread_of_values() {
+    use mta::reproduce::Spread;
+    let s = Spread::of(&[3.0, f64::NAN, 1.0, 2.0, 10.0]).expect("finite values");
+    assert_eq!((s.runs, s.median, s.min, s.max), (4, 2.5, 1.0, 10.0));
+    let s = Spread::of(&[5.0, f64::INFINITY, 4.0, 6.0]).expect("finite values");
+    assert_eq!((s.runs, s.median, s.min, s.max), (3, 5.0, 4.0, 6.0));
+    assert_eq!(Spread::of(&[]), None);
+    assert_eq!(Spread::of(&[f64::NAN]), None);
+}
+
+/// The ensemble (runs that differ only in the integrator's tolerance) spreads the assembly's
+/// metrics, brackets the nominal run, and leaves the tractor's figures alone.
+#[test]
+fn ensemble_spreads_the_assembly_metrics() {
+    use mta::progress::Bars;
+    use mta::reproduce::{Reproduction, add_ensemble, ensemble_factors};
+    let f = ensemble_factors(4);
+    assert_eq!(f, vec![1.0 + 1e-6, 1.0 - 1e-6, 1.0 + 2e-6, 1.0 - 2e-6]);
+    let duration = 6.0;
+    let r = run_case(&Case::paper(true, duration)).expect("run");
+    let mut rep = Reproduction {
+        metrics: [Figure::Fig09, Figure::Fig12, Figure::Fig13]
+            .into_iter()
+            .map(|fig| (fig, metrics(fig, &r).expect("metrics")))
+            .collect(),
+    };
+    let nominal = rep.clone();
+    add_ensemble(&mut rep, duration, 2, &Bars::hidden()).expect("ensemble");
+    assert!(
+        rep.metrics[&Figure::Fig09]
+            .values()
+            .all(|m| m.ensemble.is_none())
+    );
+    let mut spread = 0;
+    for fig in [Figure::Fig12, Figure::Fig13] {
+        for (name, m) in &rep.metrics[&fig] {
+            assert_eq!(
+                m.ours, nominal.metrics[&fig][name].ours,
+                "{name}: nominal kept"
+            );
+            let e = m.ensemble.unwrap_or_else(|| panic!("{name}: no ensemble"));
+            assert_eq!(e.runs, 3, "{name}");
+            assert!(
+                e.min <= m.ours && m.ours <= e.max,
+                "{name}: {e:?} {}",
+                m.ours
+            );
+            assert!(e.min <= e.median && e.median <= e.max, "{name}: {e:?}");
+            spread += usize::from(e.min < e.max);
+        }
+    }
+    // The tolerance changes the step sequence, hence (at rounding level or more) the metrics.
+    assert!(spread > 5, "only {spread} metrics differ between the runs");
+    let json = rep.to_json();
+    let e = &json["fig13"]["max_density_ratio_to_tractor"]["ensemble"];
+    assert_eq!(e["runs"], 3);
+    assert!(e["median"].is_number() && e["min"].is_number() && e["max"].is_number());
+    assert!(json["fig09"]["vx_mean"].get("ensemble").is_none());
+}
