@@ -19,6 +19,9 @@
 //! With `MTA_BENCH_PROFILE=N` in the environment the binary only evaluates the right-hand
 //! side N times (for a profiler such as callgrind); built with `--features section-timing` it
 //! then prints the time per phase of `reduced_dynamics` ([`appell::timing`]).
+//! `MTA_BENCH_PROJECTION=joint` or `pseudo` overrides the workspaces' choice of
+//! [`appell::reduced::MassProjection`] (default: `MassProjection::cheaper_for` the model on
+//! the build's vector width).
 
 use std::hint::black_box;
 use std::ops::ControlFlow;
