@@ -5,30 +5,23 @@
 //! unloaded, partition as chosen there).
 
 use std::ops::ControlFlow;
-use std::sync::Arc;
 
 use appell::integrate::{OdeSystem, Settings};
 use appell::reduced::{MassProjection, reduced_dynamics};
 use appell::simulation::{Method, MultibodySystem, SimOptions, simulate};
 use appell::{Model, Workspace};
-use mta_models::assembly::{Assembly, AssemblyConfig};
-use mta_models::params::{LateralModel, SowerParams, TractorParams};
-use mta_models::terrain::{HeightField, PaperField};
+use mta_models::params::{LateralModel, TractorParams};
 
 #[path = "support/counting_alloc.rs"]
 mod counting_alloc;
+#[path = "support/seedbed.rs"]
+mod seedbed;
+use seedbed::seedbed_assembly;
 
 fn check(lateral: LateralModel) {
     let mut tractor = TractorParams::khtz_242k();
     tractor.lateral = lateral;
-    let field: Arc<dyn HeightField> =
-        Arc::new(PaperField::Seedbed.two_track(tractor.track).unwrap());
-    let config = AssemblyConfig {
-        tractor,
-        sower: Some(SowerParams::vega_8_profi()),
-        speed: 2.8,
-    };
-    let a = Assembly::build(&config, Arc::clone(&field)).unwrap();
+    let (a, field) = seedbed_assembly(tractor);
     let mut start = a.initial_state(&*field).unwrap();
     // Raised by 5 cm: the first samples have wheels in the air.
     start.q[a.model.q_index("front.z").unwrap()] += 0.05;

@@ -4,25 +4,19 @@
 //! docs/performance.md), and that both give the same accelerations to rounding on the
 //! tractor with the sower, along a stretch of a run on the seedbed.
 
-use std::sync::Arc;
-
 use appell::Workspace;
 use appell::reduced::{MassProjection, reduced_dynamics};
 use appell::simulation::{Method, SimOptions, simulate};
-use mta_models::assembly::{Assembly, AssemblyConfig};
-use mta_models::params::{SowerParams, TractorParams};
-use mta_models::terrain::{HeightField, PaperField};
+use mta_models::params::TractorParams;
 
-fn assembly() -> (Assembly, Arc<dyn HeightField>) {
-    let tractor = TractorParams::khtz_242k();
-    let field: Arc<dyn HeightField> =
-        Arc::new(PaperField::Seedbed.two_track(tractor.track).unwrap());
-    let config = AssemblyConfig {
-        tractor,
-        sower: Some(SowerParams::vega_8_profi()),
-        speed: 2.8,
-    };
-    (Assembly::build(&config, Arc::clone(&field)).unwrap(), field)
+#[path = "support/seedbed.rs"]
+mod seedbed;
+
+fn assembly() -> (
+    mta_models::assembly::Assembly,
+    std::sync::Arc<dyn mta_models::terrain::HeightField>,
+) {
+    seedbed::seedbed_assembly(TractorParams::khtz_242k())
 }
 
 #[test]
