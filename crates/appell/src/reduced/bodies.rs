@@ -100,11 +100,12 @@ impl MassProjection {
     /// against 570 with AVX-512, where it takes [`PseudoVelocity`](Self::PseudoVelocity)
     /// (the whole right-hand side 5 % faster on a Zen 4 core), and 892 against 760 with
     /// AVX, 1 785 against 1 140 with SSE2, where it takes [`JointSpace`](Self::JointSpace)
-    /// (2 % and 5 % faster on a Zen 1 core; docs/performance.md). A tree with many pseudo-velocities and few constraints
-    /// ($n_v \approx n_u$) takes [`JointSpace`](Self::JointSpace) on any build, its cost
-    /// growing as $n_u^2$ rather than $n_u n_v^2$. The two agree to rounding, not bit for
-    /// bit: fix the choice with [`Workspace::set_mass_projection`] for the same bits from
-    /// builds for different targets.
+    /// (2 % and 5 % faster on a Zen 1 core; docs/performance.md). A tree with many
+    /// pseudo-velocities and few constraints ($n_v \approx n_u$) takes
+    /// [`JointSpace`](Self::JointSpace) on any build, its cost growing as $n_u^2$ rather
+    /// than $n_u n_v^2$. The two agree to rounding, not bit for bit: fix the choice with
+    /// [`Workspace::set_mass_projection`] for the same bits from builds for different
+    /// targets.
     pub fn cheaper_for(model: &Model) -> Self {
         Self::cheaper_at_width(model, VECTOR_LANES)
     }
@@ -273,8 +274,8 @@ impl Reduced {
     }
 
     /// $N$ with $\tilde M = N + N^T$ into [`mp`](Self::mp), rows of $n_b$ lane blocks: the
-    /// same operations in the same order as [`sum_over_columns_narrow`](Self::sum_over_columns_narrow),
-    /// through memory.
+    /// same operations in the same order as
+    /// [`sum_over_columns_narrow`](Self::sum_over_columns_narrow), through memory.
     #[inline(always)]
     fn sum_over_columns(
         &mut self,
