@@ -98,7 +98,7 @@ impl MassProjection {
     ///
     /// On the machine-tractor assembly ($n_u = 17$, $n_v = 8$, $m_1 = 5$) the counts are 357
     /// against 570 with AVX-512, where it takes [`PseudoVelocity`](Self::PseudoVelocity)
-    /// (the whole right-hand side 5 % faster on a Zen 4 core), and 892 against 760 with
+    /// (0.54 against 0.75 µs for the mass side on a Zen 4 core), and 892 against 760 with
     /// AVX, 1 785 against 1 140 with SSE2, where it takes [`JointSpace`](Self::JointSpace)
     /// (2 % and 5 % faster on a Zen 1 core; docs/performance.md). A tree with many
     /// pseudo-velocities and few constraints ($n_v \approx n_u$) takes
