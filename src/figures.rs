@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::plot::{Frame, Panel, Series, animation, figure};
+use crate::plot::{Frame, Panel, PlotError, Series, animation_until, figure};
 use crate::reproduce::{Figure, Record, ReproduceError, psd_of};
 
 fn series(r: &Record, name: &str, label: &str) -> Series {
@@ -174,8 +174,16 @@ pub fn animate(r: &Record, path: &Path) -> Result<(), ReproduceError> {
             ground_right: ground(-half),
         });
     }
-    animation(path, &frames, (900, 450), 100).map_err(|e| ReproduceError::Io {
-        path: path.to_path_buf(),
-        source: std::io::Error::other(e.to_string()),
-    })
+    animation_until(path, &frames, (900, 450), 100, crate::interrupt::requested).map_err(
+        |e| match e {
+            PlotError::Stopped { t, .. } => ReproduceError::Interrupted {
+                t,
+                run: "animation",
+            },
+            e => ReproduceError::Io {
+                path: path.to_path_buf(),
+                source: std::io::Error::other(e.to_string()),
+            },
+        },
+    )
 }

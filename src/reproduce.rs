@@ -161,7 +161,7 @@ pub enum ReproduceError {
     Interrupted {
         /// Time of the last sample, s.
         t: f64,
-        /// Which run (`tractor`, `assembly`).
+        /// Which run (`tractor`, `assembly`), or `animation` while `assembly.gif` is drawn.
         run: &'static str,
     },
     /// A file could not be written.
@@ -775,7 +775,11 @@ fn via_tmp(
     let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("file");
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
     let tmp = path.with_file_name(format!("{stem}.tmp.{ext}"));
-    write(&tmp)?;
+    if let Err(e) = write(&tmp) {
+        // Best effort: what is left is a part of a file, never a result.
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
     std::fs::rename(&tmp, path).map_err(|source| ReproduceError::Io {
         path: path.to_path_buf(),
         source,
@@ -811,6 +815,13 @@ pub fn reproduce_with(
     via_tmp(&out.join("assembly.gif"), |tmp| {
         crate::figures::animate(&run, tmp)
     })?;
+    // A signal after the last frame: the figures and the GIF are complete, the summary is not.
+    if crate::interrupt::requested() {
+        return Err(ReproduceError::Interrupted {
+            t: run.t.last().copied().unwrap_or(0.0),
+            run: "animation",
+        });
+    }
     let json = serde_json::to_string_pretty(&rep.to_json()).expect("json");
     let path = out.join("metrics.json");
     write_atomic(&path, json.as_bytes()).map_err(|source| ReproduceError::Io {

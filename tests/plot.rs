@@ -4,7 +4,7 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use mta::plot::{Frame, Panel, PlotError, Series, animation, figure};
+use mta::plot::{Frame, Panel, PlotError, Series, animation, animation_until, figure};
 
 /// A fresh directory for this test's files, under the target directory.
 fn out_dir(test: &str) -> PathBuf {
@@ -301,6 +301,33 @@ fn gif_animation_has_its_frames_and_size() {
     let images = bytes.windows(2).filter(|w| w == b"\x00\x2c").count();
     assert!(images >= 10, "{images} image descriptors");
     assert_eq!(bytes.last(), Some(&0x3b), "GIF trailer");
+}
+
+#[test]
+fn a_stopped_animation_leaves_no_file() {
+    let dir = out_dir("gif-stopped");
+    let path = dir.join("motion.gif");
+    let mut asked = 0;
+    let err = animation_until(&path, &frames(10), (400, 300), 80, || {
+        asked += 1;
+        asked > 3
+    })
+    .unwrap_err();
+    // Asked before each frame: three drawn, stopped before the fourth (t = 0.15 s).
+    assert_eq!(asked, 4);
+    match err {
+        PlotError::Stopped { t, .. } => assert!((t - 0.15).abs() < 1e-12, "{t}"),
+        e => panic!("{e:?}"),
+    }
+    assert!(!path.exists(), "the unfinished GIF is removed");
+    // Never stopped: the same file as `animation` draws.
+    animation_until(&path, &frames(3), (400, 300), 80, || false).unwrap();
+    let again = dir.join("again.gif");
+    animation(&again, &frames(3), (400, 300), 80).unwrap();
+    assert_eq!(
+        std::fs::read(&path).unwrap(),
+        std::fs::read(&again).unwrap()
+    );
 }
 
 #[test]

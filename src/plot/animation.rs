@@ -41,6 +41,19 @@ pub fn animation(
     size: (u32, u32),
     delay_ms: u32,
 ) -> Result<(), PlotError> {
+    animation_until(path, frames, size, delay_ms, || false)
+}
+
+/// [`animation`] that asks `stop` before each frame and, when it answers `true`, removes the
+/// unfinished file and returns [`PlotError::Stopped`]: how a long command acts on Ctrl-C while
+/// it draws.
+pub fn animation_until(
+    path: &Path,
+    frames: &[Frame],
+    size: (u32, u32),
+    delay_ms: u32,
+    mut stop: impl FnMut() -> bool,
+) -> Result<(), PlotError> {
     if extension(path).as_deref() != Some("gif") {
         return Err(PlotError::UnsupportedExtension {
             path: path.to_path_buf(),
@@ -80,6 +93,15 @@ pub fn animation(
         Plan::new(&root, frames).map_err(|e| backend_error(path, e))?
     };
     for frame in frames {
+        if stop() {
+            drop(encoder);
+            // Best effort: a file that cannot be removed is still a truncated GIF, not data.
+            let _ = std::fs::remove_file(path);
+            return Err(PlotError::Stopped {
+                path: path.to_path_buf(),
+                t: frame.t,
+            });
+        }
         {
             let root = FixedText(BitMapBackend::with_buffer(&mut buffer, size)).into_drawing_area();
             plan.draw(&root, frame)

@@ -19,7 +19,7 @@ mod figure;
 mod text;
 mod ticks;
 
-pub use animation::animation;
+pub use animation::{animation, animation_until};
 pub use figure::figure;
 
 /// One curve.
@@ -102,6 +102,15 @@ pub enum PlotError {
     /// The embedded font could not be registered with plotters.
     #[error("the embedded font (DejaVu Sans) could not be loaded")]
     Font,
+    /// Drawing was stopped on request ([`animation_until`]) before the frame at time `t`; the
+    /// unfinished file was removed.
+    #[error("stopped drawing {} at the frame of t = {t} s", path.display())]
+    Stopped {
+        /// The file asked for.
+        path: PathBuf,
+        /// Time of the first frame not drawn, s.
+        t: f64,
+    },
     /// The drawing backend failed (encoding or writing the file, among others).
     #[error("cannot draw {}: {message}", path.display())]
     Backend {
