@@ -191,19 +191,23 @@ impl PointVelocity {
         self.value = Some(value);
         self
     }
-    fn geometry(&self, ws: &Workspace) -> (BodyId, Vec3, Vec3) {
+    /// (body, point, direction) in world axes, and for a horizontal direction the turned axis
+    /// $R a$ with the length of its horizontal part.
+    fn geometry(&self, ws: &Workspace) -> (BodyId, Vec3, Vec3, (Vec3, f64)) {
         let body = self.body.expect("bound");
         let pose = ws.pose(body);
         let p = pose.act_point(&self.point);
-        let n = match &self.direction {
-            Direction::World(n) => *n,
-            Direction::Body(n) => pose.rotation * n,
+        let (n, turned) = match &self.direction {
+            Direction::World(n) => (*n, (Vec3::zeros(), 0.0)),
+            Direction::Body(n) => (pose.rotation * n, (Vec3::zeros(), 0.0)),
             Direction::Horizontal(n) => {
                 let r = pose.rotation * n;
-                Vec3::new(r.x, r.y, 0.0).normalize()
+                let h = Vec3::new(r.x, r.y, 0.0);
+                let len = h.norm();
+                (h / len, (r, len))
             }
         };
-        (body, p, n)
+        (body, p, n, turned)
     }
 }
 
@@ -226,7 +230,7 @@ impl Constraint for PointVelocity {
         mut a: DMatrixViewMut<'_, f64>,
         b: &mut [f64],
     ) {
-        let (body, p, n) = self.geometry(ws);
+        let (body, p, n, _) = self.geometry(ws);
         let r = p - ws.origin();
         for_each_ancestor_column(model, body, |k| {
             let c = ws.joint_jacobian().column(k);
@@ -237,17 +241,15 @@ impl Constraint for PointVelocity {
         b[0] = self.value.as_ref().map_or(0.0, |f| f.eval(t)[0]);
     }
     fn gamma(&self, _model: &Model, ws: &Workspace, t: f64, _u: &[f64], gamma: &mut [f64]) {
-        let (body, p, n) = self.geometry(ws);
+        let (body, p, n, (r, len)) = self.geometry(ws);
         let v = ws.point_velocity(body, &p);
         let a0 = point_bias_acceleration(ws, body, &p);
         let ndot = match &self.direction {
             Direction::World(_) => Vec3::zeros(),
             Direction::Body(_) => ws.angular_velocity_world(body).cross(&n),
-            Direction::Horizontal(a) => {
-                let r = ws.pose(body).rotation * a;
+            Direction::Horizontal(_) => {
                 let rdot = ws.angular_velocity_world(body).cross(&r);
-                let (p, pdot) = (Vec3::new(r.x, r.y, 0.0), Vec3::new(rdot.x, rdot.y, 0.0));
-                let len = p.norm();
+                let pdot = Vec3::new(rdot.x, rdot.y, 0.0);
                 (pdot - n * n.dot(&pdot)) / len
             }
         };
@@ -334,8 +336,8 @@ impl RollingContact {
         self.lateral = false;
         self
     }
-    /// (body, centre, spin axis, contact offset r d, e1, e2) in world axes.
-    fn geometry(&self, ws: &Workspace) -> (BodyId, Vec3, Vec3, Vec3, Vec3, Vec3) {
+    /// The contact's geometry in world axes on the current positions.
+    fn geometry(&self, ws: &Workspace) -> ContactGeometry {
         let body = self.body.expect("bound");
         let pose = ws.pose(body);
         let c = pose.act_point(&self.centre);
@@ -348,8 +350,34 @@ impl RollingContact {
         let d = p * -inv;
         let e1 = a.cross(&n) * inv;
         let e2 = n.cross(&e1);
-        (body, c, a, d * self.radius, e1, e2)
+        ContactGeometry {
+            body,
+            c,
+            a,
+            rd: d * self.radius,
+            e1,
+            e2,
+            p,
+            inv,
+        }
     }
+}
+
+/// [`RollingContact`]'s geometry (world axes): what both its rows and its $\gamma$ use.
+struct ContactGeometry {
+    body: BodyId,
+    /// Wheel centre.
+    c: Vec3,
+    /// Spin axis (unit).
+    a: Vec3,
+    /// Contact offset $r\,d$ from the centre.
+    rd: Vec3,
+    /// Longitudinal and lateral directions.
+    e1: Vec3,
+    e2: Vec3,
+    /// The normal's part across the axis, $p = n - (n\cdot a)a$, and $1/|p|$.
+    p: Vec3,
+    inv: f64,
 }
 
 impl Constraint for RollingContact {
@@ -371,7 +399,14 @@ impl Constraint for RollingContact {
         mut a: DMatrixViewMut<'_, f64>,
         b: &mut [f64],
     ) {
-        let (body, c, _, rd, e1, e2) = self.geometry(ws);
+        let ContactGeometry {
+            body,
+            c,
+            rd,
+            e1,
+            e2,
+            ..
+        } = self.geometry(ws);
         let keep = 1.0 - self.slip.as_ref().map_or(0.0, |s| s.eval(t)[0]);
         let r = c - ws.origin();
         for_each_ancestor_column(model, body, |k| {
@@ -390,7 +425,16 @@ impl Constraint for RollingContact {
         }
     }
     fn gamma(&self, _model: &Model, ws: &Workspace, t: f64, _u: &[f64], gamma: &mut [f64]) {
-        let (body, c, a, rd, e1, e2) = self.geometry(ws);
+        let ContactGeometry {
+            body,
+            c,
+            a,
+            rd,
+            e1,
+            e2,
+            p,
+            inv,
+        } = self.geometry(ws);
         let (keep, keep_dot) = match &self.slip {
             Some(s) => {
                 let [d, dd, _] = s.eval(t);
@@ -409,8 +453,6 @@ impl Constraint for RollingContact {
         let adot = w.cross(&a);
         // d = -p/|p| and e1 = x/|x| with |x| = |p| (see `geometry`): d/dt (y/|y|) =
         // (ẏ - y (y·ẏ)/|y|²)/|y|.
-        let p = n - a * n.dot(&a);
-        let inv = 1.0 / p.norm();
         let inv2 = inv * inv;
         let pdot = -(adot * n.dot(&a) + a * n.dot(&adot));
         let ddot = (p * (p.dot(&pdot) * inv2) - pdot) * inv;
