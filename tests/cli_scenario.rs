@@ -73,7 +73,7 @@ fn assembly_seedbed_end_to_end() {
     let sc = &s["scenario"];
     assert_eq!(sc["run"]["duration"], 0.5);
     assert_eq!(sc["run"]["speed"], 2.8);
-    assert_eq!(sc["run"]["method"], "dopri5");
+    assert_eq!(sc["run"]["method"], "auto");
     assert_eq!(sc["run"]["sample_rate"], 200.0);
     assert_eq!(sc["field"]["kind"], "paper-seedbed");
     assert_eq!(sc["field"]["track"], 1.86);
@@ -403,6 +403,45 @@ fn docs_list_every_key_with_its_default() {
 /// axis for the modes of 2.3-3.1 Hz, 14-19.5 rad/s, that `mta modes` gives for this
 /// scenario; at 0.1 s it is stable) exits 2 with one line, keeps the rows computed so far complete,
 /// and writes no summary.
+/// A working speed below the shipped ones (not a shipped scenario): at 0.5 m/s the tyres' slip
+/// stiffness (growing as 1/v) makes a spin mode too fast for DOPRI5, which refuses; the
+/// shipped method `auto` switches to Radau IIA and the governor still holds the speed.
+#[test]
+fn a_low_working_speed_runs_with_the_shipped_method() {
+    let out = temp_dir("cli-scenario", "low-speed");
+    let out_s = out.to_str().unwrap();
+    let sets = ["--set", "run.duration=2", "--set", "run.speed=0.5"];
+    let mut args = vec![
+        "simulate",
+        "scenarios/tractor-seedbed.toml",
+        "--quiet",
+        "--out",
+        out_s,
+    ];
+    args.extend(sets);
+    let o = mta(&args);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    // The one line `auto` prints even when quiet: where it switched.
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("switched from dopri5 to radau5"), "{err}");
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["scenario"]["run"]["method"], "auto");
+    assert_eq!(s["run"]["switch"]["to"], "radau5");
+    assert_eq!(s["run"]["t_end_reached"], 2.0);
+    let v = s["headline"]["mean_forward_speed"].as_f64().unwrap();
+    assert!((v - 0.5).abs() < 0.02 * 0.5, "mean forward speed {v}");
+    // The premise: DOPRI5 alone refuses this run (exit 2, one line naming radau5).
+    args.extend(["--set", "run.method=dopri5"]);
+    let o = mta(&args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("radau5"), "{err}");
+    std::fs::remove_dir_all(&out).ok();
+}
+
 #[test]
 fn a_failing_run_keeps_its_rows_and_writes_no_summary() {
     let out = temp_dir("cli-scenario", "fail");

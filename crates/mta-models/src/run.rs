@@ -18,7 +18,9 @@ pub struct RunOptions {
     pub duration: f64,
     /// Output samples per second, Hz.
     pub sample_rate: f64,
-    /// Integration method.
+    /// Integration method; default [`Method::Auto`]: DOPRI5, continuing with Radau IIA from
+    /// the point where the problem turns stiff (as it does at low speeds, where the tyres'
+    /// slip stiffness, $\partial P_k/\partial\omega \propto 1/v$, makes a fast spin mode).
     pub method: Method,
     /// Relative tolerance.
     pub rtol: f64,
@@ -137,7 +139,7 @@ impl Default for RunOptions {
         Self {
             duration: 20.0,
             sample_rate: 200.0,
-            method: Method::Dopri5,
+            method: Method::Auto,
             rtol: 1e-6,
             atol: 1e-8,
             max_step: 0.01,
