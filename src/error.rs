@@ -77,8 +77,9 @@ pub enum CliError {
     Simulation {
         /// The model file.
         path: PathBuf,
-        /// The integrator's or the model's error, with the time and the last good state.
-        source: appell::integrate::IntegrateError<appell::DynamicsError>,
+        /// The integrator's or the model's error, with the time and the last good state, or
+        /// the state the model stopped at (an assembly that overturned).
+        source: mta_models::run::RunError,
     },
     /// A scenario file or one of its `--set` overrides is invalid (the error names the file
     /// and the key).

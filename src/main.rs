@@ -567,7 +567,7 @@ fn simulate_urdf(model: &Path, args: &SimulateArgs) -> Result<(), CliError> {
     written.map_err(io_err)?;
     let summary = result.map_err(|source| CliError::Simulation {
         path: model.to_path_buf(),
-        source,
+        source: source.into(),
     })?;
     if let Some(switch) = &summary.switch {
         eprintln!("mta: {switch}");

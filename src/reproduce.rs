@@ -151,7 +151,7 @@ pub enum ReproduceError {
     Dynamics(#[from] appell::DynamicsError),
     /// The simulation failed.
     #[error("simulation: {0}")]
-    Simulation(#[from] appell::integrate::IntegrateError<appell::DynamicsError>),
+    Simulation(#[from] mta_models::run::RunError),
     /// A ride-analysis step failed (e.g. a signal too short for the PSD).
     #[error("analysis: {0}")]
     Ride(#[from] mta_models::ride::RideError),

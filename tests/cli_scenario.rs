@@ -442,6 +442,77 @@ fn a_low_working_speed_runs_with_the_shipped_method() {
     std::fs::remove_dir_all(&out).ok();
 }
 
+/// States the model does not describe end the run with exit 2 and one line, the rows up to
+/// and including the sample that shows them kept: a tractor that turns over (8 m/s in a turn
+/// at ψ = 0.2 on flat ground: the centrifugal moment m v²/R h exceeds the restoring m g t/2
+/// at R ≈ 15 m) and a wheel pressed into the ground past its free radius (a front half-frame of
+/// 100 t on tyres of 450 kN/m).
+#[test]
+fn an_overturned_or_sunk_machine_stops_the_run() {
+    for (name, sets, needle, t_max) in [
+        (
+            "overturn",
+            &[
+                "field.kind=flat",
+                "run.duration=12",
+                "run.sample_rate=50",
+                "tractor.articulation_angle=0.2",
+                "run.speed=8",
+            ][..],
+            "front half-frame overturned at t = ",
+            3.0,
+        ),
+        (
+            "sunk",
+            &[
+                "field.kind=flat",
+                "run.duration=2",
+                "tractor.front.mass=1e5",
+            ][..],
+            "centre of wheel fl went below the ground",
+            0.5,
+        ),
+    ] {
+        let out = temp_dir("cli-scenario", name);
+        let mut args = vec![
+            "simulate",
+            "scenarios/tractor-seedbed.toml",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        let o = mta(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert_eq!(err.lines().count(), 1, "{name}: {err}");
+        assert!(err.contains(needle), "{name}: {err}");
+        assert!(err.contains("simulation failed"), "{name}: {err}");
+        let (head, rows) = header(&out);
+        assert!(!rows.is_empty(), "{name}");
+        assert!(rows.iter().all(|r| r.len() == head.len()), "{name}");
+        let t_last = rows.last().unwrap()[0];
+        assert!(t_last < t_max, "{name}: last row at {t_last}");
+        if name == "overturn" {
+            // The last row is the one that shows it: the front frame rolled past 90°.
+            let roll = head.iter().position(|c| c == "front.roll").unwrap();
+            let pitch = head.iter().position(|c| c == "front.pitch").unwrap();
+            let (r, p) = (rows.last().unwrap()[roll], rows.last().unwrap()[pitch]);
+            assert!(r.cos() * p.cos() < 0.0, "roll {r}, pitch {p}");
+            assert!(
+                rows.iter()
+                    .rev()
+                    .skip(1)
+                    .all(|row| row[roll].cos() * row[pitch].cos() >= 0.0)
+            );
+        }
+        assert!(!out.join("summary.json").exists(), "{name}");
+        std::fs::remove_dir_all(&out).ok();
+    }
+}
+
 #[test]
 fn a_failing_run_keeps_its_rows_and_writes_no_summary() {
     let out = temp_dir("cli-scenario", "fail");

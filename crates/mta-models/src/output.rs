@@ -12,10 +12,10 @@ use appell::{BodyId, Model, Vec3, Workspace};
 
 use crate::assembly::{Assembly, SOWER_WHEELS, TRACTOR_WHEELS};
 
-const BODY_QUANTITIES: [&str; 12] = [
+pub(crate) const BODY_QUANTITIES: [&str; 12] = [
     "x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz", "ax", "ay", "az",
 ];
-const WHEEL_QUANTITIES: [&str; 6] = ["omega", "rd", "fz", "fx", "fy", "slip"];
+pub(crate) const WHEEL_QUANTITIES: [&str; 6] = ["omega", "rd", "fz", "fx", "fy", "slip"];
 
 /// Names of the body groups in column order.
 pub fn body_names(assembly: &Assembly) -> Vec<&'static str> {

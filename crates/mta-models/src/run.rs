@@ -147,19 +147,102 @@ impl Default for RunOptions {
     }
 }
 
+/// Why a run stopped before its end.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    /// The integrator failed (or refused the options, [`IntegrateError::InvalidSetting`]).
+    #[error(transparent)]
+    Integrate(#[from] IntegrateError<DynamicsError>),
+    /// A frame turned over: its z axis points below the horizon. The tyres, the no-side-slip
+    /// axles and the soil describe a machine on its wheels, not one on its side or back, so
+    /// the run stops at the first sample that shows it (that sample's row is the last one).
+    #[error(
+        "the {} overturned at t = {t} s ({:.1}° from upright); the model holds only for a \
+         machine on its wheels",
+        frame_name(body),
+        tilt.to_degrees()
+    )]
+    Overturned {
+        /// `front`, `rear` or `sower`.
+        body: &'static str,
+        /// Time of the sample, s.
+        t: f64,
+        /// Angle between the frame's z axis and the world's, rad (above π/2).
+        tilt: f64,
+    },
+    /// A wheel's centre went below the ground under it: the tyre was compressed beyond its
+    /// free radius (dynamic radius $r_d < 0$), which no tyre survives.
+    #[error(
+        "the centre of wheel {wheel} went below the ground at t = {t} s (dynamic radius \
+         {rd:.3} m); the tyre is compressed beyond its free radius"
+    )]
+    WheelBelowGround {
+        /// `fl`, `fr`, `rl`, `rr`, `sl` or `sr`.
+        wheel: &'static str,
+        /// Time of the sample, s.
+        t: f64,
+        /// The dynamic radius there, m (negative).
+        rd: f64,
+    },
+}
+
+/// `front` → `front half-frame`, `sower` → `sower frame`.
+fn frame_name(body: &str) -> String {
+    match body {
+        "front" | "rear" => format!("{body} half-frame"),
+        _ => format!("{body} frame"),
+    }
+}
+
+/// The first physically impossible thing a sample shows ([`RunError::Overturned`],
+/// [`RunError::WheelBelowGround`]), from the workspace and the row's values.
+fn breakdown(assembly: &Assembly, ws: &Workspace, t: f64, values: &[f64]) -> Option<RunError> {
+    let frames = [
+        ("front", Some(assembly.front)),
+        ("rear", Some(assembly.rear)),
+    ];
+    let sower = [("sower", assembly.sower)];
+    for (body, id) in frames.into_iter().chain(sower) {
+        let Some(id) = id else { continue };
+        // The z axis's world z component: cos of the tilt from upright.
+        let up = ws.pose(id).rotation[(2, 2)];
+        if up < 0.0 {
+            return Some(RunError::Overturned {
+                body,
+                t,
+                tilt: up.clamp(-1.0, 1.0).acos(),
+            });
+        }
+    }
+    let n_body = output::body_names(assembly).len() * output::BODY_QUANTITIES.len();
+    let rd_at = output::WHEEL_QUANTITIES
+        .iter()
+        .position(|&q| q == "rd")
+        .expect("rd is a wheel column");
+    for (k, wheel) in output::wheel_names(assembly).into_iter().enumerate() {
+        let rd = values[n_body + k * output::WHEEL_QUANTITIES.len() + rd_at];
+        if rd < 0.0 {
+            return Some(RunError::WheelBelowGround { wheel, t, rd });
+        }
+    }
+    None
+}
+
 /// Simulates the assembly from `state`, calling `on_row(t, values)` with the values of the
 /// [`output::columns`] after `t` at every sample.
 ///
 /// # Errors
 /// [`IntegrateError::InvalidSetting`] (named by [`InvalidRunOption::setting`]) for options
-/// that fail [`RunOptions::check`], before anything is computed; otherwise the
-/// integrator's errors.
+/// that fail [`RunOptions::check`], before anything is computed; the integrator's errors;
+/// and [`RunError::Overturned`], [`RunError::WheelBelowGround`] after the row of the first
+/// sample that shows the machine in a state its model does not describe.
 pub fn run(
     assembly: &Assembly,
     state: &State,
     options: &RunOptions,
     mut on_row: impl FnMut(f64, &[f64]) -> ControlFlow<()>,
-) -> Result<RunSummary, IntegrateError<DynamicsError>> {
+) -> Result<RunSummary, RunError> {
     options
         .check()
         .map_err(|e| IntegrateError::InvalidSetting {
@@ -182,18 +265,29 @@ pub fn run(
         switch_partitions: true,
     };
     let mut values = Vec::with_capacity(output::columns(assembly).len());
+    let mut broken = None;
     let mut observer = |_m: &Model, ws: &Workspace, t: f64, _q: &[f64], u: &[f64], _v: &[f64]| {
         values.clear();
         output::row(assembly, ws, u, &mut values);
-        on_row(t, &values)
+        on_row(t, &values)?;
+        broken = breakdown(assembly, ws, t, &values);
+        if broken.is_some() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
     };
-    simulate(
+    let summary = simulate(
         &assembly.model,
         state,
         state.t + options.duration,
         &sim,
         &mut observer,
-    )
+    )?;
+    match broken {
+        Some(e) => Err(e),
+        None => Ok(summary),
+    }
 }
 
 #[cfg(test)]
