@@ -61,7 +61,7 @@ fn shipped_scenarios_resolve_to_the_presets() {
         assert_eq!(s.run.speed, 2.8);
         assert_eq!(s.run.duration, 20.0);
         assert_eq!(s.run.sample_rate, 200.0);
-        assert_eq!(s.run.method, Method::Dopri5);
+        assert_eq!(s.run.method, Method::Auto);
         assert_eq!(s.run.rtol, 1e-6);
         assert_eq!(s.settle(), 2.0);
         assert_eq!(s.field.kind(), kind);

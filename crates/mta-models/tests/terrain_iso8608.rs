@@ -208,3 +208,45 @@ fn bad_specs_are_typed_errors_naming_the_field() {
         }
     ));
 }
+
+/// The spacing a run records (`TerrainConfig::resolved`, summary.json's `field.spacing`) is
+/// the grid's, `length / n`: the automatic one, a given one rounded to divide the length, or
+/// one refined to keep the Nyquist frequency above n_max; given back, it generates the same
+/// tracks bit for bit and resolves to itself.
+#[test]
+fn the_grid_spacing_generates_the_same_tracks_again() {
+    for asked in [None, Some(100.0), Some(0.0333), Some(0.07), Some(0.05)] {
+        let spec = Iso8608Spec {
+            spacing: asked,
+            ..Iso8608Spec::new(Iso8608Class::C, 3)
+        };
+        let ds = spec.grid_spacing().unwrap();
+        let n = (spec.length / ds).round();
+        assert_eq!(n % 2.0, 0.0, "{asked:?}: an even grid");
+        assert!(
+            n >= 2.0 * (spec.n_max * spec.length).floor() + 2.0,
+            "{asked:?}"
+        );
+        match asked {
+            // Refined: 100 m is far above the Nyquist spacing of n_max = 2.83 cycles/m.
+            Some(s) if s > 1.0 => assert!(ds < 1.0 / (2.0 * spec.n_max), "{ds}"),
+            Some(s) => assert!((ds / s - 1.0).abs() < 1e-3, "{asked:?}: {ds}"),
+            None => assert!((ds * 16.0 * spec.n_max - 1.0).abs() < 1e-4, "{ds}"),
+        }
+        let again = Iso8608Spec {
+            spacing: Some(ds),
+            ..spec
+        };
+        assert_eq!(again.grid_spacing().unwrap(), ds, "{asked:?}");
+        let (l1, r1) = spec.generate().unwrap();
+        let (l2, r2) = again.generate().unwrap();
+        assert_eq!(l1.samples(), l2.samples(), "{asked:?}");
+        assert_eq!(r1.samples(), r2.samples(), "{asked:?}");
+    }
+    // 0.05 divides 250 m: exactly 5 000 cells.
+    let spec = Iso8608Spec {
+        spacing: Some(0.05),
+        ..Iso8608Spec::new(Iso8608Class::C, 0)
+    };
+    assert_eq!(spec.grid_spacing().unwrap(), 0.05);
+}

@@ -423,6 +423,10 @@ impl Scenario {
                 .build_for(Path::new(""), stretch)
                 .map_err(|e| terrain_error(ctx, &field, e))?,
         );
+        // Recorded as used: the ISO 8608 grid's spacing as generated, not as asked.
+        let field = field
+            .resolved()
+            .map_err(|e| terrain_error(ctx, &field, e))?;
 
         let mut table = Table::new();
         table.insert("run".into(), Value::Table(table_of(&run)));

@@ -136,6 +136,51 @@ impl TerrainConfig {
         }
     }
 
+    /// The ISO 8608 specification of an `iso8608` configuration (`None` for the other kinds).
+    ///
+    /// # Errors
+    /// [`TerrainError::UnknownClass`] for a class other than `A` ... `H`.
+    pub fn iso8608_spec(&self) -> Option<Result<Iso8608Spec, TerrainError>> {
+        let Self::Iso8608 {
+            class,
+            seed,
+            length,
+            n_min,
+            n_max,
+            correlation,
+            spacing,
+            ..
+        } = self
+        else {
+            return None;
+        };
+        Some(
+            Iso8608Class::parse_field(class, "class").map(|class| Iso8608Spec {
+                class,
+                length: *length,
+                n_min: *n_min,
+                n_max: *n_max,
+                seed: *seed,
+                correlation: *correlation,
+                spacing: *spacing,
+            }),
+        )
+    }
+
+    /// The configuration with every value that a build derives made explicit: for `iso8608`
+    /// the grid spacing actually used ([`Iso8608Spec::grid_spacing`]), which builds the same
+    /// field again; the other kinds unchanged.
+    ///
+    /// # Errors
+    /// As [`build`](Self::build) for `iso8608`.
+    pub fn resolved(&self) -> Result<Self, TerrainError> {
+        let mut out = self.clone();
+        if let (Some(spec), Self::Iso8608 { spacing, .. }) = (self.iso8608_spec(), &mut out) {
+            *spacing = Some(spec?.grid_spacing()?);
+        }
+        Ok(out)
+    }
+
     /// Builds the height field; a relative CSV `path` is taken relative to
     /// the current directory.
     ///
@@ -190,25 +235,8 @@ impl TerrainConfig {
             Self::Flat { height } => Box::new(Flat::new(finite("height", *height)?)),
             Self::PaperSeedbed { track } => paper(PaperField::Seedbed, *track)?,
             Self::PaperPloughed { track } => paper(PaperField::Ploughed, *track)?,
-            Self::Iso8608 {
-                class,
-                seed,
-                length,
-                n_min,
-                n_max,
-                correlation,
-                spacing,
-                track,
-            } => {
-                let spec = Iso8608Spec {
-                    class: Iso8608Class::parse_field(class, "class")?,
-                    length: *length,
-                    n_min: *n_min,
-                    n_max: *n_max,
-                    seed: *seed,
-                    correlation: *correlation,
-                    spacing: *spacing,
-                };
+            Self::Iso8608 { track, .. } => {
+                let spec = self.iso8608_spec().expect("an iso8608 field")?;
                 let track = positive("track", *track)?;
                 Box::new(spec.two_track(track)?)
             }

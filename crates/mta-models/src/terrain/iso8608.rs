@@ -210,8 +210,15 @@ impl Iso8608Spec {
             Some(ds) => positive("spacing", ds)?,
             None => 1.0 / (16.0 * n_max),
         };
-        // Even grid size with the Nyquist bin above k_max.
-        let n = (length / ds).ceil().max(2.0 * k_max + 2.0);
+        // Even grid size with the Nyquist bin above k_max. A given spacing that divides the
+        // length up to rounding keeps its count (so that the spacing a run reports,
+        // `length / n`, gives the same grid again).
+        let cells = length / ds;
+        let cells = match self.spacing {
+            Some(_) => (cells - cells * 1e-12).ceil(),
+            None => cells.ceil(),
+        };
+        let n = cells.max(2.0 * k_max + 2.0);
         if n > MAX_SAMPLES as f64 {
             // Named by what sets the grid's size: a given spacing, else the length.
             let (field, value) = match self.spacing {
@@ -227,6 +234,18 @@ impl Iso8608Spec {
         let mut n = n as usize;
         n += n % 2;
         Ok((k_min as usize, k_max as usize, n))
+    }
+
+    /// The spacing of the grid the tracks are generated on, `length / n`, m: the given
+    /// [`spacing`](Self::spacing) rounded to divide the length, or refined to keep the Nyquist
+    /// frequency above `n_max`; the automatic one when none is given. A spec with this value
+    /// as its spacing generates the same tracks.
+    ///
+    /// # Errors
+    /// As [`generate`](Self::generate).
+    pub fn grid_spacing(&self) -> Result<f64, TerrainError> {
+        let (_, _, n) = self.plan()?;
+        Ok(self.length / n as f64)
     }
 
     /// Number of harmonics per track.
