@@ -315,10 +315,26 @@ fn impossible_values_are_named() {
             "field.track",
         ),
         ("[field]\nkind = \"flat\"\nheight = nan\n", "field.height"),
+        // Geometry: centres of mass and the hitch above the ground, axles below the tyres'
+        // free radii (else the wheels never carry the machine).
+        ("[tractor]\nfront.com = [0.75, -1.0]\n", "tractor.front.com"),
+        ("[tractor]\nrear.com = [-0.85, 0.0]\n", "tractor.rear.com"),
+        ("[sower]\nframe.com = [-5.6, -0.1]\n", "sower.frame.com"),
+        ("[tractor]\nhitch = [-3.0, -1.0]\n", "tractor.hitch"),
+        ("[tractor]\naxle_height = 2.0\n", "tractor.axle_height"),
+        ("[tractor]\naxle_height = 0.75\n", "tractor.axle_height"),
+        ("[sower]\naxle_height = 1.0\n", "sower.axle_height"),
+        ("[tractor]\ntyre.free_radius = 0.6\n", "tractor.axle_height"),
     ] {
         let e = err(text, &NO);
         assert_key(&e, key);
     }
+    // A relation of two keys is blamed on the one `--set` changed.
+    let e = load("tractor-seedbed.toml", &["tractor.tyre.free_radius=0.6"]).unwrap_err();
+    assert_key(&e, "tractor.tyre.free_radius");
+    assert!(e.to_string().contains("must exceed axle_height"), "{e}");
+    let e = load("tractor-seedbed.toml", &["tractor.axle_height=0.8"]).unwrap_err();
+    assert_key(&e, "tractor.axle_height");
     // 29.9° is inside the range.
     load_str("[tractor]\narticulation_angle = 0.5218\n", &NO).unwrap();
 }

@@ -26,6 +26,22 @@ fn triangle(m: [f64; 3]) -> bool {
         != Err(InertiaViolation::TriangleInequality)
 }
 
+/// The error of a relation between two keys: named by the second when only it came from
+/// `--set` (the user's change broke the relation), else by the first.
+fn blame(
+    ctx: &Ctx<'_>,
+    first: (String, &'static str, f64),
+    second: (String, &'static str, f64),
+) -> ScenarioError {
+    let (key, reason, value) =
+        if ctx.origin(&second.0) == Origin::Override && ctx.origin(&first.0) == Origin::File {
+            second
+        } else {
+            first
+        };
+    ctx.invalid(key, reason, value)
+}
+
 struct V<'a> {
     ctx: &'a Ctx<'a>,
     prefix: String,
@@ -79,7 +95,7 @@ impl V<'_> {
 
     fn body(&self, b: &BodyParams) -> R {
         self.positive("mass", b.mass)?;
-        self.finite_all("com", &b.com)?;
+        self.above_ground("com", b.com)?;
         for &j in &b.inertia {
             self.positive("inertia", j)?;
         }
@@ -102,26 +118,55 @@ impl V<'_> {
         if triangle([w.diametral_inertia, w.spin_inertia, w.diametral_inertia]) {
             return Ok(());
         }
-        // Only `spin_inertia <= 2 diametral_inertia` can fail: name the key that came from
-        // `--set` if only one did, else the spin inertia.
-        let (spin, diametral) = (self.key("spin_inertia"), self.key("diametral_inertia"));
-        Err(
-            if self.ctx.origin(&diametral) == Origin::Override
-                && self.ctx.origin(&spin) == Origin::File
-            {
-                self.ctx.invalid(
-                    diametral,
-                    "must be at least half of spin_inertia (triangle inequality of the principal moments)",
-                    w.diametral_inertia,
-                )
-            } else {
-                self.ctx.invalid(
-                    spin,
-                    "must be at most twice diametral_inertia (triangle inequality of the principal moments)",
-                    w.spin_inertia,
-                )
-            },
-        )
+        // Only `spin_inertia <= 2 diametral_inertia` can fail.
+        Err(blame(
+            self.ctx,
+            (
+                self.key("spin_inertia"),
+                "must be at most twice diametral_inertia (triangle inequality of the principal moments)",
+                w.spin_inertia,
+            ),
+            (
+                self.key("diametral_inertia"),
+                "must be at least half of spin_inertia (triangle inequality of the principal moments)",
+                w.diametral_inertia,
+            ),
+        ))
+    }
+
+    /// A height above the ground in the design position: the `z` of an `(x, z)` point.
+    fn above_ground(&self, k: &str, xz: [f64; 2]) -> R {
+        self.finite_all(k, &xz)?;
+        if xz[1] > 0.0 {
+            Ok(())
+        } else {
+            Err(self.ctx.invalid(
+                self.key(k),
+                "must lie above the ground: its height z (the second value) must be positive",
+                xz[1],
+            ))
+        }
+    }
+
+    /// The design axle height is the tyre's free radius less its static deflection: at or
+    /// above the free radius the wheels would not carry the machine.
+    fn axle_below_free_radius(&self, axle_height: f64, tyre: &TyreParams) -> R {
+        if axle_height < tyre.free_radius {
+            return Ok(());
+        }
+        Err(blame(
+            self.ctx,
+            (
+                self.key("axle_height"),
+                "must be below tyre.free_radius (the free radius less the static deflection)",
+                axle_height,
+            ),
+            (
+                self.key("tyre.free_radius"),
+                "must exceed axle_height (the free radius less the static deflection)",
+                tyre.free_radius,
+            ),
+        ))
     }
 
     fn magic(&self, m: &MagicFormula) -> R {
@@ -230,6 +275,7 @@ pub(crate) fn tractor(ctx: &Ctx<'_>, t: &TractorParams) -> R {
     v.positive("track", t.track)?;
     v.positive("hinge_height", t.hinge_height)?;
     v.positive("axle_height", t.axle_height)?;
+    v.axle_below_free_radius(t.axle_height, &t.tyre)?;
     v.finite("articulation_angle", t.articulation_angle)?;
     if t.articulation_angle.abs() >= MAX_ARTICULATION {
         return Err(ctx.invalid(
@@ -243,7 +289,7 @@ pub(crate) fn tractor(ctx: &Ctx<'_>, t: &TractorParams) -> R {
     v.non_negative("governor_gain", t.governor_gain)?;
     v.positive("max_wheel_torque", t.max_wheel_torque)?;
     v.non_negative("driveline_lock", t.driveline_lock)?;
-    v.finite_all("hitch", &t.hitch)
+    v.above_ground("hitch", t.hitch)
 }
 
 /// Checks the sower's parameters (keys under `sower.`).
@@ -258,6 +304,7 @@ pub(crate) fn sower(ctx: &Ctx<'_>, s: &SowerParams) -> R {
     v.finite("wheel_x", s.wheel_x)?;
     v.positive("wheel_track", s.wheel_track)?;
     v.positive("axle_height", s.axle_height)?;
+    v.axle_below_free_radius(s.axle_height, &s.tyre)?;
     v.positive("width", s.width)?;
     v.at_least_one("rows", s.rows)?;
     v.finite("opener_x", s.opener_x)?;
