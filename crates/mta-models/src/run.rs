@@ -50,8 +50,12 @@ pub struct InvalidRunOption {
     /// `key` and `reason` as one phrase, `run.rtol (must be below 1)`: the name of the
     /// [`IntegrateError::InvalidSetting`] that [`run`] returns.
     pub setting: &'static str,
-    /// The value given (for the sample count: `duration × sample_rate`).
+    /// The value given (for the bounds on two options, the step and sample counts: the
+    /// count).
     pub value: f64,
+    /// For a bound on two options: the other one (`run.duration`), which a caller may name
+    /// instead when only it was changed.
+    pub with: Option<&'static str>,
 }
 
 /// An [`InvalidRunOption`] for `$key` breaking `$reason` with `$value`.
@@ -62,6 +66,13 @@ macro_rules! invalid {
             reason: $reason,
             setting: concat!($key, " (", $reason, ")"),
             value: $value,
+            with: None,
+        }
+    };
+    ($key:literal, $reason:literal, $value:expr, with $other:literal) => {
+        InvalidRunOption {
+            with: Some($other),
+            ..invalid!($key, $reason, $value)
         }
     };
 }
@@ -119,7 +130,8 @@ impl RunOptions {
             return Err(invalid!(
                 "run.max_step",
                 "run.duration / run.max_step (steps) must be at most 5e7",
-                self.max_step
+                steps,
+                with "run.duration"
             ));
         }
         let samples = self.duration * self.sample_rate;
@@ -127,7 +139,8 @@ impl RunOptions {
             return Err(invalid!(
                 "run.sample_rate",
                 "run.duration × run.sample_rate (output samples) must be at most 1e8",
-                samples
+                samples,
+                with "run.duration"
             ));
         }
         Ok(())

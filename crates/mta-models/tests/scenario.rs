@@ -335,6 +335,36 @@ fn impossible_values_are_named() {
     assert!(e.to_string().contains("must exceed axle_height"), "{e}");
     let e = load("tractor-seedbed.toml", &["tractor.axle_height=0.8"]).unwrap_err();
     assert_key(&e, "tractor.axle_height");
+    // The step and sample bounds relate run.duration to run.max_step and run.sample_rate.
+    for (set, key) in [
+        ("run.duration=1e7", "run.duration"),
+        ("run.max_step=1e-9", "run.max_step"),
+        ("run.sample_rate=1e8", "run.sample_rate"),
+    ] {
+        let e = load("tractor-seedbed.toml", &[set]).unwrap_err();
+        assert_key(&e, key);
+    }
+    let e = load(
+        "tractor-seedbed.toml",
+        &["run.duration=1e6", "run.max_step=1"],
+    )
+    .unwrap_err();
+    assert_key(&e, "run.duration");
+    assert!(e.to_string().contains("output samples"), "{e}");
+    // So do the ISO 8608 band and grid.
+    for (set, key) in [
+        ("field.n_min=3", "field.n_min"),
+        ("field.n_max=1e6", "field.n_max"),
+        ("field.length=0.1", "field.length"),
+        ("field.spacing=1e-9", "field.spacing"),
+    ] {
+        let e = load(
+            "tractor-seedbed.toml",
+            &["field.kind=\"iso8608\"", "field.class=\"C\"", set],
+        )
+        .unwrap_err();
+        assert_key(&e, key);
+    }
     // 29.9° is inside the range.
     load_str("[tractor]\narticulation_angle = 0.5218\n", &NO).unwrap();
 }

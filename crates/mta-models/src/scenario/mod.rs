@@ -604,8 +604,29 @@ fn field(
 }
 
 fn terrain_error(ctx: &Ctx<'_>, cfg: &TerrainConfig, source: TerrainError) -> ScenarioError {
+    // The ISO 8608 band and grid bound each other (n_min < n_max, a harmonic in the band, the
+    // grid's size): when the key named was not changed by `--set` but one of these was, that
+    // one broke the bound.
+    const ISO_GRID: [&str; 4] = [
+        "field.length",
+        "field.n_min",
+        "field.n_max",
+        "field.spacing",
+    ];
     let key = match &source {
-        TerrainError::InvalidParameter { field, .. } => join("field", field),
+        TerrainError::InvalidParameter { field, .. } => {
+            let key = join("field", field);
+            let changed: Vec<&str> = ISO_GRID
+                .into_iter()
+                .filter(|k| ctx.origin(k) == Origin::Override)
+                .collect();
+            match changed[..] {
+                [one] if ISO_GRID.contains(&key.as_str()) && ctx.origin(&key) == Origin::File => {
+                    one.to_string()
+                }
+                _ => key,
+            }
+        }
         TerrainError::UnknownClass { .. } => "field.class".into(),
         _ if matches!(cfg, TerrainConfig::Csv { .. }) => "field.path".into(),
         _ => "field".into(),

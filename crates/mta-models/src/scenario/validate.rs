@@ -328,9 +328,14 @@ pub(crate) fn run(ctx: &Ctx<'_>, r: &RunSection) -> R {
     v.positive("atol", r.atol)?;
     v.positive("max_step", r.max_step)?;
     // The run's own bounds (rtol below 1, at most 1e8 output samples), before anything runs.
-    r.options()
-        .check()
-        .map_err(|e| ctx.invalid(e.key.into(), e.reason, e.value))?;
+    r.options().check().map_err(|e| match e.with {
+        Some(other) => blame(
+            ctx,
+            (e.key.into(), e.reason, e.value),
+            (other.into(), e.reason, e.value),
+        ),
+        None => ctx.invalid(e.key.into(), e.reason, e.value),
+    })?;
     if let Some(s) = r.settle {
         v.non_negative("settle", s)?;
         if s >= r.duration {
