@@ -554,6 +554,27 @@ fn headline_of_synthetic_signals() {
     assert!((h.wheels["fl"].slip_mean.unwrap() - 0.05).abs() < 1e-12);
 }
 
+/// In a turn the centre of mass does not move along the front half-frame's heading: the
+/// headline speed is the speed along the path (here 2.8 m/s on a circle, the heading 0.25 rad
+/// ahead of the velocity, as at ψ = 0.5), signed by the heading (negative when backing).
+#[test]
+fn headline_speed_is_along_the_path() {
+    let fs = 50.0;
+    let names = ["t", "tractor.yaw", "tractor.vx", "tractor.vy"].map(String::from);
+    for (sign, want) in [(1.0, 2.8), (-1.0, -2.8)] {
+        let mut ts = TimeSeries::new(names.to_vec(), fs);
+        for n in 0..500 {
+            let t = n as f64 / fs;
+            let course = 0.2 * t;
+            let v = sign * 2.8;
+            ts.push(t, &[course + 0.25, v * course.cos(), v * course.sin()]);
+        }
+        let h = headline(&ts, 2.0);
+        let got = h.mean_forward_speed.unwrap();
+        assert!((got - want).abs() < 1e-12, "{got}");
+    }
+}
+
 #[test]
 fn an_inline_table_override_merges_into_the_table() {
     let file = "[run]\nduration = 1\nspeed = 2.8\n\

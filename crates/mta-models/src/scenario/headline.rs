@@ -148,7 +148,8 @@ pub struct Window {
 pub struct Headline {
     /// The analysed window.
     pub window: Window,
-    /// Mean speed of the tractor's centre of mass along its heading, m/s.
+    /// Mean speed of the tractor's centre of mass along its path (horizontal, negative when
+    /// it moves against the front half-frame's heading), m/s.
     pub mean_forward_speed: Option<f64>,
     /// Largest |yaw| of the tractor (front half-frame), rad.
     pub max_abs_yaw: Option<f64>,
@@ -286,8 +287,15 @@ pub fn headline(ts: &TimeSeries, settle: f64) -> Headline {
         ts.column("tractor.vy"),
         ts.column("tractor.yaw"),
     ) {
+        // The speed along the path: in a turn the centre of mass does not move along the
+        // front half-frame's heading (at ψ = 0.5 the projection read 5 % low), so the
+        // horizontal speed, signed by that heading (negative when backing).
         let along: Vec<f64> = (skip..t.len())
-            .map(|i| vx[i] * yaw[i].cos() + vy[i] * yaw[i].sin())
+            .map(|i| {
+                let speed = vx[i].hypot(vy[i]);
+                let ahead = vx[i] * yaw[i].cos() + vy[i] * yaw[i].sin();
+                if ahead < 0.0 { -speed } else { speed }
+            })
             .collect();
         h.mean_forward_speed = mean(&along);
         h.max_abs_yaw = min_max(&yaw[skip..].iter().map(|y| y.abs()).collect::<Vec<_>>()).1;
