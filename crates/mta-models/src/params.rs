@@ -135,7 +135,8 @@ pub struct SowerParams {
     pub axle_height: f64,
     /// Working width, m.
     pub width: f64,
-    /// Number of rows.
+    /// Number of seeding rows. Descriptive: it changes no force, since the
+    /// [`soil`](Self::soil) parameters are totals over all rows.
     pub rows: u32,
     /// $x$ of the openers' line, design frame, m.
     pub opener_x: f64,
