@@ -575,6 +575,31 @@ fn headline_speed_is_along_the_path() {
     }
 }
 
+/// A window of one sample (a run of one sample period) has an rms and a mean but no
+/// oscillation: amplitude, period, weighted rms and VDV are `None` (null in summary.json),
+/// not 0.
+#[test]
+fn a_one_sample_window_has_no_oscillation_figures() {
+    let names = ["t", "tractor.roll", "tractor.pitch", "tractor.az"].map(String::from);
+    let mut ts = TimeSeries::new(names.to_vec(), 200.0);
+    ts.push(0.0, &[0.01, 0.02, 0.065]);
+    let h = headline(&ts, 2.0);
+    assert_eq!(h.window.samples, 1);
+    let f = &h.tractor;
+    assert_eq!(f.roll.amplitude, None);
+    assert_eq!(f.pitch.amplitude, None);
+    assert_eq!(f.roll.period, None);
+    assert_eq!(f.az.rms, Some(0.065));
+    assert_eq!(f.az.wk_rms, None);
+    assert_eq!(f.az.vdv, None);
+    // Two samples do oscillate (no settling time left out).
+    ts.push(0.005, &[0.03, 0.02, 0.0]);
+    let h = headline(&ts, 0.0);
+    assert_eq!(h.window.samples, 2);
+    assert!((h.tractor.roll.amplitude.unwrap() - 0.01).abs() < 1e-15);
+    assert!(h.tractor.az.wk_rms.is_some());
+}
+
 #[test]
 fn an_inline_table_override_merges_into_the_table() {
     let file = "[run]\nduration = 1\nspeed = 2.8\n\

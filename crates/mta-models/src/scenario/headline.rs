@@ -189,6 +189,10 @@ fn min_max(x: &[f64]) -> (Option<f64>, Option<f64>) {
 }
 
 fn oscillation(x: &[f64], fs: f64) -> Oscillation {
+    // One sample shows no oscillation: no amplitude (not 0).
+    if x.len() < 2 {
+        return Oscillation::default();
+    }
     let span = x.len() as f64 / fs;
     Oscillation {
         amplitude: ride::amplitude(x).ok().and_then(finite),
@@ -202,7 +206,11 @@ fn vibration(full: &[f64], skip: usize, fs: f64) -> Vibration {
     let w = &full[skip.min(full.len())..];
     // Frequency-domain weighting of the window: exact analog W_k at any sample rate (the
     // bilinear filter needs f_s > 200 Hz for W_k's 100 Hz corner).
-    let aw = ride::weight_in_frequency_domain(w, fs, &Weighting::Wk.parameters()).ok();
+    // A weighted signal needs a spectrum: not from one sample (whose weighted value, at 0 Hz,
+    // would read 0).
+    let aw = (w.len() >= 2)
+        .then(|| ride::weight_in_frequency_domain(w, fs, &Weighting::Wk.parameters()).ok())
+        .flatten();
     Vibration {
         rms: ride::stats::rms(w).ok().and_then(finite),
         wk_rms: aw
