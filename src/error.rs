@@ -110,6 +110,9 @@ pub enum CliError {
         /// Where they are.
         path: PathBuf,
     },
+    /// The output directory (`--out`) cannot be made.
+    #[error("{0}")]
+    OutDir(#[from] OutDirError),
     /// A command-line value is out of range or unknown.
     #[error("{option} {value}: {reason}")]
     Argument {
@@ -122,13 +125,72 @@ pub enum CliError {
     },
 }
 
-/// `e` followed by its chain of sources, joined by `": "` (one line).
+/// The output directory given by `--out` (a folder: `simulate SCENARIO.toml`, `sweep`,
+/// `reproduce`) could not be created.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum OutDirError {
+    /// `path`, or the folder `file` on the way to it, is an existing file.
+    #[error(
+        "--out {}: {} an existing file; --out expects a directory (created if missing)",
+        shown(path),
+        if path == file { "is".to_string() } else { format!("{} is", shown(file)) }
+    )]
+    NotADirectory {
+        /// The directory asked for.
+        path: PathBuf,
+        /// The file in the way (`path` itself or one of its parents).
+        file: PathBuf,
+    },
+    /// Creating the directory failed otherwise (permissions, a full disk, ...).
+    #[error("--out {}: cannot create the directory: {source}", shown(path))]
+    Create {
+        /// The directory asked for.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}
+
+/// Creates the output directory `path` of `--out` and its missing parents; an existing file
+/// in the way is [`OutDirError::NotADirectory`] (the bare system error, "File exists", named
+/// neither `--out` nor what was expected).
+///
+/// ```
+/// let file = std::env::temp_dir().join(format!("mta-doc-out-{}", std::process::id()));
+/// std::fs::write(&file, "x").unwrap();
+/// let e = mta::error::create_out_dir(&file).unwrap_err().to_string();
+/// assert!(e.starts_with("--out ") && e.contains("expects a directory"), "{e}");
+/// std::fs::remove_file(&file).unwrap();
+/// ```
+pub fn create_out_dir(path: &Path) -> Result<(), OutDirError> {
+    std::fs::create_dir_all(path).map_err(|source| {
+        // The nearest existing part of the path: a file there is what blocks the folder.
+        let existing = path.ancestors().find(|a| a.symlink_metadata().is_ok());
+        match existing {
+            Some(a) if !a.as_os_str().is_empty() && !a.is_dir() => OutDirError::NotADirectory {
+                path: path.to_path_buf(),
+                file: a.to_path_buf(),
+            },
+            _ => OutDirError::Create {
+                path: path.to_path_buf(),
+                source,
+            },
+        }
+    })
+}
+
+/// `e` followed by its chain of sources, joined by `": "` (one line). A cause whose text the
+/// line already holds (an error that prints its source itself) is not repeated.
 fn with_causes(e: &dyn std::error::Error) -> String {
     let mut s = e.to_string();
     let mut cause = e.source();
     while let Some(c) = cause {
-        s.push_str(": ");
-        s.push_str(&c.to_string());
+        let text = c.to_string();
+        if !s.contains(&text) {
+            s.push_str(": ");
+            s.push_str(&text);
+        }
         cause = c.source();
     }
     s
@@ -168,5 +230,25 @@ pub fn shown(path: &Path) -> String {
         format!("{text:?}")
     } else {
         text.into_owned()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An error that prints its source itself is not followed by it again ("reproduce:
+    /// out: File exists (os error 17): File exists (os error 17)").
+    #[test]
+    fn a_cause_already_printed_is_not_repeated() {
+        let e = CliError::Reproduce {
+            source: crate::reproduce::ReproduceError::Io {
+                path: PathBuf::from("out/fig09.csv"),
+                source: std::io::Error::from_raw_os_error(17),
+            },
+        };
+        let text = e.to_string();
+        let os = std::io::Error::from_raw_os_error(17).to_string();
+        assert_eq!(text, format!("reproduce: out/fig09.csv: {os}"));
     }
 }

@@ -225,6 +225,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 }
                 .into());
             }
+            mta::error::create_out_dir(&out).map_err(CliError::from)?;
             let bars = mta::progress::Bars::new(quiet);
             let rep = mta::reproduce::reproduce_with(
                 &out,

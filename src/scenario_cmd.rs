@@ -98,7 +98,7 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
             path: args.scenario.clone(),
             source,
         })?;
-    std::fs::create_dir_all(&args.out).map_err(io(&args.out))?;
+    crate::error::create_out_dir(&args.out)?;
     // One run at a time in a folder: two would interleave their rows in one file.
     let _lock = lock_folder(&args.out)?;
     let csv_path = args.out.join("timeseries.csv");

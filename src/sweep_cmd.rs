@@ -142,6 +142,9 @@ pub enum SweepError {
         /// What is wrong.
         reason: &'static str,
     },
+    /// The output directory (`--out`) cannot be made.
+    #[error("{0}")]
+    OutDir(#[from] crate::error::OutDirError),
     /// An output file could not be read or written.
     #[error("{}: {message}", shown(path))]
     Output {
@@ -638,10 +641,7 @@ pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
         .filter(|c| !finished[c.index])
         .collect();
     let skipped = selected.len() - todo.len();
-    std::fs::create_dir_all(&args.out).map_err(|e| SweepError::Output {
-        path: args.out.clone(),
-        message: e.to_string(),
-    })?;
+    crate::error::create_out_dir(&args.out)?;
     if !args.quiet {
         eprintln!(
             "mta: sweep {}: {total} cases, {} in this shard, {skipped} done already, {} to run on {jobs} threads",

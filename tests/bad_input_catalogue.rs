@@ -347,7 +347,21 @@ const CASES: &[Case] = &[
             ("outfile", Text("x")),
         ],
         args: &["simulate", "{D}/ok.toml", "--out", "{D}/outfile"],
-        needles: &["{D}/outfile"],
+        needles: &["--out {D}/outfile", "expects a directory"],
+    },
+    // The output directory below an existing file.
+    Case {
+        kind: "scenario",
+        files: &[
+            ("ok.toml", Text("[run]\nduration = 0.1\n")),
+            ("outfile", Text("x")),
+        ],
+        args: &["simulate", "{D}/ok.toml", "--out", "{D}/outfile/run"],
+        needles: &[
+            "--out {D}/outfile/run",
+            "{D}/outfile is",
+            "expects a directory",
+        ],
     },
     // ---------------------------------------------------------------- --set overrides
     // An empty key.
@@ -684,6 +698,35 @@ const CASES: &[Case] = &[
         files: &[],
         args: &["reproduce", "--out", "{D}/repro", "--ensemble", "many"],
         needles: &["--ensemble"],
+    },
+    // The output directory of a reproduction or a sweep is an existing file (said "File
+    // exists (os error 17)", twice for reproduce).
+    Case {
+        kind: "cli",
+        files: &[("outfile", Text("x"))],
+        args: &[
+            "reproduce",
+            "--out",
+            "{D}/outfile",
+            "--duration",
+            "2",
+            "--ensemble",
+            "0",
+        ],
+        needles: &["--out {D}/outfile", "expects a directory"],
+    },
+    Case {
+        kind: "cli",
+        files: &[("outfile", Text("x"))],
+        args: &[
+            "sweep",
+            "{M}/sweeps/example.toml",
+            "--out",
+            "{D}/outfile",
+            "--set",
+            "run.duration=0.1",
+        ],
+        needles: &["--out {D}/outfile", "expects a directory"],
     },
 ];
 
