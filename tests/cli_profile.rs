@@ -163,3 +163,26 @@ fn bad_input_is_one_line_exit_2() {
         assert!(err.starts_with("mta: ") && err.contains(needle), "{err}");
     }
 }
+
+/// A picture that cannot be written: one line with the file and the system's reason, not
+/// plotters' Debug text (`backend error: Drawing backend error: ImageError(IoError(Os {
+/// code: 2, kind: NotFound, ... }))`).
+#[test]
+fn an_unwritable_plot_is_one_readable_line() {
+    let dir = temp_dir("cli-profile", "unwritable-plot");
+    let csv = dir.join("flat.csv");
+    let csv_s = csv.to_str().unwrap();
+    ok(&["profile", "generate", "--field", "flat", "--out", csv_s]);
+    // A folder where the picture should go.
+    let plot = dir.join("taken.png");
+    std::fs::create_dir_all(&plot).unwrap();
+    let plot_s = plot.to_str().unwrap();
+    let args = ["profile", "analyse", csv_s, "--plot", plot_s];
+    let o = mta(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    let os = std::io::Error::from_raw_os_error(21).to_string();
+    assert_eq!(err, format!("mta: cannot draw {plot_s}: {os}\n"));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -12,8 +12,8 @@ use super::figure::{Sizes, text_width};
 use super::text::FixedText;
 use super::ticks::{LinearFormat, linear_ticks};
 use super::{
-    FONT, Frame, PALETTE, PlotError, backend_error, check_size, create_parent, ensure_font,
-    extension,
+    FONT, Frame, PALETTE, PlotError, backend_error, check_size, create_parent, drawing_error,
+    ensure_font, extension,
 };
 
 /// An animated GIF: each frame shows the assembly seen from behind (y-z projection, left half)
@@ -90,7 +90,7 @@ pub fn animation_until(
     let mut buffer = vec![255u8; size.0 as usize * size.1 as usize * 3];
     let plan = {
         let root = FixedText(BitMapBackend::with_buffer(&mut buffer, size)).into_drawing_area();
-        Plan::new(&root, frames).map_err(|e| backend_error(path, e))?
+        Plan::new(&root, frames).map_err(|e| drawing_error(path, e))?
     };
     for frame in frames {
         if stop() {
@@ -105,8 +105,8 @@ pub fn animation_until(
         {
             let root = FixedText(BitMapBackend::with_buffer(&mut buffer, size)).into_drawing_area();
             plan.draw(&root, frame)
-                .map_err(|e| backend_error(path, e))?;
-            root.present().map_err(|e| backend_error(path, e))?;
+                .map_err(|e| drawing_error(path, e))?;
+            root.present().map_err(|e| drawing_error(path, e))?;
         }
         // The fastest quantiser: these pictures have few colours.
         let mut gif_frame = gif::Frame::from_rgb_speed(w, h, &buffer, 30);

@@ -14,7 +14,7 @@ use super::ticks::{
     log_ticks,
 };
 use super::{
-    FONT, PALETTE, Panel, PlotError, backend_error, check_size, create_parent, ensure_font,
+    FONT, PALETTE, Panel, PlotError, check_size, create_parent, drawing_error, ensure_font,
     extension,
 };
 
@@ -45,12 +45,12 @@ pub fn figure(
     create_parent(path)?;
     if svg {
         let root = SVGBackend::new(path, size).into_drawing_area();
-        draw_figure(&root, title, panels).map_err(|e| backend_error(path, e))?;
-        root.present().map_err(|e| backend_error(path, e))
+        draw_figure(&root, title, panels).map_err(|e| drawing_error(path, e))?;
+        root.present().map_err(|e| drawing_error(path, e))
     } else {
         let root = FixedText(BitMapBackend::new(path, size)).into_drawing_area();
-        draw_figure(&root, title, panels).map_err(|e| backend_error(path, e))?;
-        root.present().map_err(|e| backend_error(path, e))
+        draw_figure(&root, title, panels).map_err(|e| drawing_error(path, e))?;
+        root.present().map_err(|e| drawing_error(path, e))
     }
 }
 

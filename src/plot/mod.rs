@@ -12,7 +12,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use plotters::drawing::DrawingAreaErrorKind;
 use plotters::style::{FontStyle, RGBColor};
+use plotters_backend::{DrawingBackend, DrawingErrorKind};
 
 mod animation;
 mod figure;
@@ -174,6 +176,36 @@ pub(crate) fn backend_error(path: &Path, e: impl std::fmt::Display) -> PlotError
         path: path.to_path_buf(),
         message: e.to_string(),
     }
+}
+
+/// The error of the bitmap backend (plotters does not re-export its type).
+type BitmapError = <plotters::backend::BitMapBackend<'static> as DrawingBackend>::ErrorType;
+
+/// [`backend_error`] for an error of plotters' drawing: the text of the error underneath
+/// (the operating system's, the PNG encoder's), not plotters' wrapping of it: the bitmap
+/// backend prints its errors in Debug form (`ImageError(IoError(Os { code: 2, kind:
+/// NotFound, ... }))`).
+pub(crate) fn drawing_error<E>(path: &Path, e: DrawingAreaErrorKind<E>) -> PlotError
+where
+    E: std::error::Error + Send + Sync + 'static,
+{
+    let message = match &e {
+        DrawingAreaErrorKind::BackendError(DrawingErrorKind::DrawingError(inner)) => {
+            let inner: &(dyn std::error::Error + 'static) = inner;
+            match inner.downcast_ref::<BitmapError>() {
+                Some(BitmapError::IOError(io)) => io.to_string(),
+                Some(BitmapError::ImageError(image)) => image.to_string(),
+                Some(BitmapError::GifEncodingError(gif)) => gif.to_string(),
+                Some(BitmapError::InvalidBuffer) => "invalid pixel buffer".to_string(),
+                None => inner.to_string(),
+            }
+        }
+        DrawingAreaErrorKind::BackendError(DrawingErrorKind::FontError(font)) => {
+            format!("font error: {font}")
+        }
+        other => other.to_string(),
+    };
+    backend_error(path, message)
 }
 
 /// Colours of the curves, in order: the "tab10" palette, well distinguishable on white and
