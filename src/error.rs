@@ -180,6 +180,30 @@ pub fn create_out_dir(path: &Path) -> Result<(), OutDirError> {
     })
 }
 
+/// Parses a whole-number option (`--ensemble`, `--seed`, `--jobs`) for clap: a negative
+/// value is "must not be negative", not clap's "unexpected argument '-1'" (the options
+/// that use it accept values starting with `-`) nor "invalid digit".
+///
+/// ```
+/// assert_eq!(mta::error::whole_number::<u64>("42"), Ok(42));
+/// assert_eq!(mta::error::whole_number::<usize>("-1").unwrap_err(), "must not be negative");
+/// assert!(mta::error::whole_number::<u64>("1.5").is_err());
+/// ```
+pub fn whole_number<T>(s: &str) -> Result<T, String>
+where
+    T: std::str::FromStr<Err = std::num::ParseIntError>,
+{
+    use std::num::IntErrorKind;
+    s.parse::<T>().map_err(|e| match e.kind() {
+        _ if s.starts_with('-') && s[1..].parse::<T>().is_ok() => {
+            "must not be negative".to_string()
+        }
+        IntErrorKind::PosOverflow => "too large".to_string(),
+        IntErrorKind::Empty => "a whole number is required".to_string(),
+        _ => "expected a whole number".to_string(),
+    })
+}
+
 /// `e` followed by its chain of sources, joined by `": "` (one line). A cause whose text the
 /// line already holds (an error that prints its source itself) is not repeated.
 fn with_causes(e: &dyn std::error::Error) -> String {

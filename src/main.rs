@@ -35,7 +35,12 @@ enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
         /// Length of each run, s.
-        #[arg(long, default_value_t = mta::reproduce::DEFAULT_DURATION, value_name = "S")]
+        #[arg(
+            long,
+            default_value_t = mta::reproduce::DEFAULT_DURATION,
+            value_name = "S",
+            allow_negative_numbers = true
+        )]
         duration: f64,
         /// Print nothing but errors (no tables, no progress).
         #[arg(long, short)]
@@ -47,7 +52,13 @@ enum Command {
         /// Runs of the assembly besides the nominal one whose relative tolerance differs by
         /// 1e-6, 2e-6, ... (relative): the spread of the figures 12-13 metrics over them goes
         /// into metrics.json ("ensemble") and report.md. 0: none; at most 256.
-        #[arg(long, default_value_t = mta::reproduce::DEFAULT_ENSEMBLE, value_name = "N")]
+        #[arg(
+            long,
+            default_value_t = mta::reproduce::DEFAULT_ENSEMBLE,
+            value_name = "N",
+            allow_negative_numbers = true,
+            value_parser = mta::error::whole_number::<usize>
+        )]
         ensemble: usize,
     },
     /// Simulate a scenario of the assembly (`.toml`: DIR/timeseries.csv and

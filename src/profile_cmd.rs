@@ -84,7 +84,12 @@ pub struct GenerateArgs {
     #[arg(long, value_name = "C")]
     pub class: Option<String>,
     /// Seed of the ISO 8608 phases (iso8608 only) [default: 0].
-    #[arg(long, value_name = "S")]
+    #[arg(
+        long,
+        value_name = "S",
+        allow_negative_numbers = true,
+        value_parser = crate::error::whole_number::<u64>
+    )]
     pub seed: Option<u64>,
     /// Length sampled, m (iso8608: also its period) [default: 250 for iso8608, else 56].
     #[arg(long, value_name = "L", allow_negative_numbers = true)]

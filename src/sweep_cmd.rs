@@ -81,10 +81,15 @@ pub struct SweepArgs {
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Cases run at once [default: the available cores].
-    #[arg(long, value_name = "J")]
+    #[arg(
+        long,
+        value_name = "J",
+        allow_negative_numbers = true,
+        value_parser = crate::error::whole_number::<usize>
+    )]
     pub jobs: Option<usize>,
     /// Run only the cases with index % N == K - 1 (1 <= K <= N).
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
     /// Override `KEY=VALUE` applied to every case before its swept values (repeatable), e.g.
     /// `--set run.duration=5`.

@@ -699,6 +699,61 @@ const CASES: &[Case] = &[
         args: &["reproduce", "--out", "{D}/repro", "--ensemble", "many"],
         needles: &["--ensemble"],
     },
+    // Negative numbers reach the range checks (clap took them for flags: "unexpected
+    // argument '-1' found").
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &["reproduce", "--out", "{D}/repro", "--duration", "-1"],
+        needles: &["--duration -1", "at least 2 s"],
+    },
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &["reproduce", "--out", "{D}/repro", "--ensemble", "-1"],
+        needles: &["'-1'", "--ensemble", "must not be negative"],
+    },
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &[
+            "profile",
+            "generate",
+            "--field",
+            "iso8608",
+            "--seed",
+            "-1",
+            "--out",
+            "{D}/z.csv",
+        ],
+        needles: &["'-1'", "--seed", "must not be negative"],
+    },
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &[
+            "sweep",
+            "{M}/sweeps/example.toml",
+            "--out",
+            "{D}/o",
+            "--jobs",
+            "-2",
+        ],
+        needles: &["'-2'", "--jobs", "must not be negative"],
+    },
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &[
+            "sweep",
+            "{M}/sweeps/example.toml",
+            "--out",
+            "{D}/o",
+            "--shard",
+            "-1/3",
+        ],
+        needles: &["--shard -1/3", "K/N"],
+    },
     // The output directory of a reproduction or a sweep is an existing file (said "File
     // exists (os error 17)", twice for reproduce).
     Case {
