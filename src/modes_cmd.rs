@@ -47,6 +47,15 @@ pub struct ModesReport {
 
 /// Loads the scenario and computes its modes.
 pub fn analyse(args: &ModesArgs) -> Result<ModesReport, CliError> {
+    // A URDF (or any other file) would be read as TOML and fail with a syntax error.
+    let ext = args.scenario.extension().and_then(|e| e.to_str());
+    if !ext.is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
+        return Err(CliError::Argument {
+            option: "SCENARIO",
+            value: crate::error::shown(&args.scenario),
+            reason: "unknown model file type (modes expects a scenario .toml)",
+        });
+    }
     let scenario = Scenario::load(&args.scenario, &args.set)?;
     let path = args.scenario.clone();
     let (analysis, rolling_regularised) =

@@ -679,6 +679,13 @@ const CASES: &[Case] = &[
         args: &["modes", "{D}/sc\r\nen.toml"],
         needles: &["{D}/sc\\r\\nen.toml"],
     },
+    // A URDF given to `modes` (was read as TOML: "TOML syntax error: key with no value").
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &["modes", "{M}/tests/data/trees/chain_5.urdf"],
+        needles: &["chain_5.urdf", "model file type", "scenario .toml"],
+    },
     // A reproduction too short to settle.
     Case {
         kind: "cli",
