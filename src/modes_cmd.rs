@@ -56,6 +56,7 @@ pub fn analyse(args: &ModesArgs) -> Result<ModesReport, CliError> {
             reason: "unknown model file type (modes expects a scenario .toml)",
         });
     }
+    crate::scenario_cmd::check_overrides(&args.set)?;
     let scenario = Scenario::load(&args.scenario, &args.set)?;
     let path = args.scenario.clone();
     let (analysis, rolling_regularised) =

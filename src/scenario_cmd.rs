@@ -84,9 +84,33 @@ fn lock_folder(dir: &Path) -> Result<std::fs::File, CliError> {
     }
 }
 
+/// Why [`bad_override`] refuses a `--set`.
+pub const CONTROL_IN_OVERRIDE: &str =
+    "contains a control character (a line break, say); give one KEY=VALUE per --set";
+
+/// The first of `overrides` that holds a control character. The value is read as TOML, where
+/// a line break ends it: `--set $'run.speed=3.0\n[tractor]\nfront_axle=99'` was taken as
+/// `run.speed=3.0` alone, the rest silently dropped.
+pub fn bad_override(overrides: &[String]) -> Option<&String> {
+    overrides.iter().find(|o| o.chars().any(char::is_control))
+}
+
+/// [`bad_override`] as the error of `--set`.
+pub fn check_overrides(overrides: &[String]) -> Result<(), CliError> {
+    match bad_override(overrides) {
+        Some(o) => Err(CliError::Argument {
+            option: "--set",
+            value: o.clone(),
+            reason: CONTROL_IN_OVERRIDE,
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Runs the scenario (see the module documentation).
 pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError> {
     let started = Instant::now();
+    check_overrides(&args.overrides)?;
     let resolved = Scenario::load(&args.scenario, &args.overrides)?;
     let assembly = resolved.assembly().map_err(|source| CliError::Model {
         path: args.scenario.clone(),

@@ -606,6 +606,13 @@ pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
         Some(j) => j,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
+    if let Some(o) = crate::scenario_cmd::bad_override(&args.set) {
+        return Err(SweepError::Argument {
+            option: "--set",
+            value: o.clone(),
+            reason: crate::scenario_cmd::CONTROL_IN_OVERRIDE,
+        });
+    }
     let sweep = Sweep::load(&args.sweep)?;
     let total = sweep.len();
     let cases: Vec<Case> = (0..total)

@@ -420,6 +420,48 @@ const CASES: &[Case] = &[
         ],
         needles: &["run", "a table"],
     },
+    // A line break in an override: the TOML value ended there and the rest was dropped
+    // without a word (here a whole section).
+    Case {
+        kind: "override",
+        files: &[],
+        args: &[
+            "simulate",
+            "{M}/scenarios/tractor-seedbed.toml",
+            "--out",
+            "{D}/out",
+            "--set",
+            "run.speed=3.0\n[tractor]\nfront_axle=99",
+        ],
+        needles: &[
+            "--set run.speed=3.0\\n[tractor]\\nfront_axle=99",
+            "control character",
+        ],
+    },
+    Case {
+        kind: "override",
+        files: &[],
+        args: &[
+            "modes",
+            "{M}/scenarios/tractor-seedbed.toml",
+            "--set",
+            "tractor.track=2\r",
+        ],
+        needles: &["--set tractor.track=2\\r", "control character"],
+    },
+    Case {
+        kind: "override",
+        files: &[],
+        args: &[
+            "sweep",
+            "{M}/sweeps/example.toml",
+            "--out",
+            "{D}/o",
+            "--set",
+            "run.duration=1\nrun.speed=9",
+        ],
+        needles: &["--set run.duration=1\\nrun.speed=9", "control character"],
+    },
     // -------------------------------------------- profile CSV (field kind = "csv")
     // No `right` column.
     Case {
