@@ -511,10 +511,6 @@ pub fn figure_table(
 
 /// Writes a figure's CSV.
 pub fn write_csv(path: &Path, header: &[String], cols: &[Vec<f64>]) -> Result<(), ReproduceError> {
-    let io = |source| ReproduceError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
     let mut text = header.join(",");
     text.push('\n');
     let n = cols.first().map_or(0, |c| c.len());
@@ -527,22 +523,47 @@ pub fn write_csv(path: &Path, header: &[String], cols: &[Vec<f64>]) -> Result<()
         }
         text.push('\n');
     }
-    write_atomic(path, text.as_bytes()).map_err(io)
+    Ok(write_atomic(path, text.as_bytes())?)
 }
 
-/// Writes a file through a temporary sibling and a rename, so that a reader never sees half a
-/// file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+/// Writes a file through a temporary sibling `NAME.EXT.tmp` and a rename, so that a reader
+/// never sees half a file. The error names the file that failed: the temporary one while it
+/// is written, `path` if the rename fails.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), AtomicWriteError> {
     let tmp = path.with_extension(format!(
         "{}.tmp",
         path.extension().and_then(|e| e.to_str()).unwrap_or("")
     ));
+    let at = |p: &Path| {
+        let p = p.to_path_buf();
+        move |source| AtomicWriteError { path: p, source }
+    };
     {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
+        let mut f = std::fs::File::create(&tmp).map_err(at(&tmp))?;
+        f.write_all(bytes).map_err(at(&tmp))?;
+        f.sync_all().map_err(at(&tmp))?;
     }
-    std::fs::rename(&tmp, path)
+    std::fs::rename(&tmp, path).map_err(at(path))
+}
+
+/// The error of [`write_atomic`].
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {source}", crate::error::shown(path))]
+pub struct AtomicWriteError {
+    /// The file the failing operation was on (the temporary file, or the destination of the
+    /// rename).
+    pub path: PathBuf,
+    /// The I/O error.
+    pub source: std::io::Error,
+}
+
+impl From<AtomicWriteError> for ReproduceError {
+    fn from(e: AtomicWriteError) -> Self {
+        ReproduceError::Io {
+            path: e.path,
+            source: e.source,
+        }
+    }
 }
 
 /// The table a figure prints: quantity, paper, ours, difference.
@@ -824,17 +845,9 @@ pub fn reproduce_with(
     }
     let json = serde_json::to_string_pretty(&rep.to_json()).expect("json");
     let path = out.join("metrics.json");
-    write_atomic(&path, json.as_bytes()).map_err(|source| ReproduceError::Io {
-        path: path.clone(),
-        source,
-    })?;
+    write_atomic(&path, json.as_bytes())?;
     let path = out.join("report.md");
-    write_atomic(&path, report_markdown(&rep, duration).as_bytes()).map_err(|source| {
-        ReproduceError::Io {
-            path: path.clone(),
-            source,
-        }
-    })?;
+    write_atomic(&path, report_markdown(&rep, duration).as_bytes())?;
     Ok(rep)
 }
 

@@ -201,7 +201,10 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
         "columns": columns,
     });
     let text = serde_json::to_string_pretty(&json).expect("summaries serialize") + "\n";
-    write_atomic(&summary_path, text.as_bytes()).map_err(io(&summary_path))?;
+    write_atomic(&summary_path, text.as_bytes()).map_err(|e| CliError::Io {
+        path: e.path,
+        source: e.source,
+    })?;
     if interrupted {
         return Err(CliError::Interrupted {
             t: last_t,

@@ -363,6 +363,22 @@ const CASES: &[Case] = &[
             "expects a directory",
         ],
     },
+    // The temporary file of summary.json is a directory: the error names it, not
+    // summary.json.
+    Case {
+        kind: "scenario",
+        files: &[("out/summary.json.tmp", Dir)],
+        args: &[
+            "simulate",
+            "{M}/scenarios/tractor-seedbed.toml",
+            "--out",
+            "{D}/out",
+            "--set",
+            "run.duration=0.05",
+            "-q",
+        ],
+        needles: &["{D}/out/summary.json.tmp:"],
+    },
     // ---------------------------------------------------------------- --set overrides
     // An empty key.
     Case {
