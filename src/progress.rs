@@ -57,25 +57,39 @@ impl Bars {
 
     /// A bar of simulated time, `0 ..= duration` s; advance it with [`TimeBar::set`].
     pub fn time(&self, label: &str, duration: f64) -> TimeBar {
-        let style = ProgressStyle::with_template(
-            "mta: {prefix} [{bar:30}] t = {t}/{t_end} s ({elapsed}, eta {eta})",
-        )
-        .expect("the template is valid")
-        .with_key("t", |s: &ProgressState, w: &mut dyn std::fmt::Write| {
-            let _ = write!(w, "{:.2}", s.pos() as f64 / TICKS_PER_SECOND);
-        })
-        .with_key("t_end", |s: &ProgressState, w: &mut dyn std::fmt::Write| {
-            let len = s.len().unwrap_or(0) as f64 / TICKS_PER_SECOND;
-            let _ = write!(w, "{len}");
-        })
-        .progress_chars("=> ");
+        self.time_bar(label, duration, None)
+    }
+
+    /// [`Bars::time`] with the line `mta: {heading}` above the bar, cleared with it: what
+    /// runs, shown while it runs without being left on stderr (where a failure is then the
+    /// only line).
+    pub fn time_with_heading(&self, heading: &str, label: &str, duration: f64) -> TimeBar {
+        self.time_bar(label, duration, Some(heading))
+    }
+
+    fn time_bar(&self, label: &str, duration: f64, heading: Option<&str>) -> TimeBar {
+        let bar_line = "mta: {prefix} [{bar:30}] t = {t}/{t_end} s ({elapsed}, eta {eta})";
+        let template = match heading {
+            Some(_) => format!("mta: {{msg}}\n{bar_line}"),
+            None => bar_line.to_string(),
+        };
+        let style = ProgressStyle::with_template(&template)
+            .expect("the template is valid")
+            .with_key("t", |s: &ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{:.2}", s.pos() as f64 / TICKS_PER_SECOND);
+            })
+            .with_key("t_end", |s: &ProgressState, w: &mut dyn std::fmt::Write| {
+                let len = s.len().unwrap_or(0) as f64 / TICKS_PER_SECOND;
+                let _ = write!(w, "{len}");
+            })
+            .progress_chars("=> ");
         let ticks = (duration.max(0.0) * TICKS_PER_SECOND).round() as u64;
+        let bar = ProgressBar::new(ticks)
+            .with_style(style)
+            .with_prefix(label.to_string())
+            .with_message(heading.unwrap_or("").to_string());
         TimeBar {
-            bar: self.multi.add(
-                ProgressBar::new(ticks)
-                    .with_style(style)
-                    .with_prefix(label.to_string()),
-            ),
+            bar: self.multi.add(bar),
         }
     }
 

@@ -14,6 +14,10 @@
 //! every row, writes `summary.json` with `"interrupted": true` (its headline figures are
 //! those of the rows kept) and returns [`CliError::Interrupted`].
 //!
+//! On stderr (without `quiet`): a line saying what ran and one saying what was written, once
+//! the run has ended; while it runs, on a terminal, that first line stands above the
+//! progress bar. A failure prints nothing but its error (one line).
+//!
 //! A run holds an exclusive lock on `DIR/.mta-lock` while it writes (released by the system
 //! when the process ends): a second run into the same folder is refused with
 //! [`CliError::Busy`] before it touches a file.
@@ -139,11 +143,11 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
     let mut csv = CsvWriter::new(file, &columns).map_err(io(&csv_path))?;
     let options = resolved.run_options();
     let mut series = TimeSeries::new(columns.clone(), options.sample_rate);
-    if !args.quiet {
-        eprintln!("mta: {}", describe(&resolved));
-    }
+    // What runs: above the progress bar while it runs, on stderr once the run has ended
+    // without an error (a failure is then the only line).
+    let description = describe(&resolved);
     let bars = Bars::new(args.quiet);
-    let bar = bars.time("simulate", options.duration);
+    let bar = bars.time_with_heading(&description, "simulate", options.duration);
     let t0 = state.t;
     let (mut write_error, mut interrupted) = (None, false);
     let mut last_t = t0;
@@ -176,10 +180,6 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
         path: args.scenario.clone(),
         source,
     })?;
-    // A warning, not progress: printed even with --quiet.
-    if let Some(switch) = &summary.switch {
-        eprintln!("mta: {switch}");
-    }
 
     let figures = headline(&series, resolved.settle());
     let json = serde_json::json!({
@@ -205,6 +205,13 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
         path: e.path,
         source: e.source,
     })?;
+    if !args.quiet {
+        eprintln!("mta: {description}");
+    }
+    // A warning, not progress: printed even with --quiet.
+    if let Some(switch) = &summary.switch {
+        eprintln!("mta: {switch}");
+    }
     if interrupted {
         return Err(CliError::Interrupted {
             t: last_t,

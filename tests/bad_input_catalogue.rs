@@ -363,6 +363,43 @@ const CASES: &[Case] = &[
             "expects a directory",
         ],
     },
+    // Runs that fail after their setup, without -q: the error is the only line (the line
+    // saying what runs came first). Fixed-step RK4 beyond its stability limit (see
+    // cli_scenario.rs), and a speed DOPRI5 finds stiff.
+    Case {
+        kind: "scenario",
+        files: &[],
+        args: &[
+            "simulate",
+            "{M}/scenarios/tractor-seedbed.toml",
+            "--out",
+            "{D}/out",
+            "--set",
+            "run.method=rk4",
+            "--set",
+            "run.sample_rate=0.5",
+            "--set",
+            "run.max_step=0.2",
+            "--set",
+            "run.duration=30",
+        ],
+        needles: &["tractor-seedbed.toml", "simulation failed"],
+    },
+    Case {
+        kind: "scenario",
+        files: &[],
+        args: &[
+            "simulate",
+            "{M}/scenarios/assembly-seedbed.toml",
+            "--out",
+            "{D}/out",
+            "--set",
+            "run.duration=0.5",
+            "--set",
+            "run.speed=0.1",
+        ],
+        needles: &["assembly-seedbed.toml"],
+    },
     // The temporary file of summary.json is a directory: the error names it, not
     // summary.json.
     Case {
@@ -376,6 +413,20 @@ const CASES: &[Case] = &[
             "--set",
             "run.duration=0.05",
             "-q",
+        ],
+        needles: &["{D}/out/summary.json.tmp:"],
+    },
+    // The same without -q: the error is the only line.
+    Case {
+        kind: "scenario",
+        files: &[("out/summary.json.tmp", Dir)],
+        args: &[
+            "simulate",
+            "{M}/scenarios/tractor-seedbed.toml",
+            "--out",
+            "{D}/out",
+            "--set",
+            "run.duration=0.05",
         ],
         needles: &["{D}/out/summary.json.tmp:"],
     },
