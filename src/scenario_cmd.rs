@@ -14,6 +14,10 @@
 //! every row, writes `summary.json` with `"interrupted": true` (its headline figures are
 //! those of the rows kept) and returns [`CliError::Interrupted`].
 //!
+//! On stderr (without `quiet`): a line saying what ran and one saying what was written, once
+//! the run has ended; while it runs, on a terminal, that first line stands above the
+//! progress bar. A failure prints nothing but its error (one line).
+//!
 //! A run holds an exclusive lock on `DIR/.mta-lock` while it writes (released by the system
 //! when the process ends): a second run into the same folder is refused with
 //! [`CliError::Busy`] before it touches a file.
@@ -84,9 +88,33 @@ fn lock_folder(dir: &Path) -> Result<std::fs::File, CliError> {
     }
 }
 
+/// Why [`bad_override`] refuses a `--set`.
+pub const CONTROL_IN_OVERRIDE: &str =
+    "contains a control character (a line break, say); give one KEY=VALUE per --set";
+
+/// The first of `overrides` that holds a control character. The value is read as TOML, where
+/// a line break ends it: `--set $'run.speed=3.0\n[tractor]\nfront_axle=99'` was taken as
+/// `run.speed=3.0` alone, the rest silently dropped.
+pub fn bad_override(overrides: &[String]) -> Option<&String> {
+    overrides.iter().find(|o| o.chars().any(char::is_control))
+}
+
+/// [`bad_override`] as the error of `--set`.
+pub fn check_overrides(overrides: &[String]) -> Result<(), CliError> {
+    match bad_override(overrides) {
+        Some(o) => Err(CliError::Argument {
+            option: "--set",
+            value: o.clone(),
+            reason: CONTROL_IN_OVERRIDE,
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Runs the scenario (see the module documentation).
 pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError> {
     let started = Instant::now();
+    check_overrides(&args.overrides)?;
     let resolved = Scenario::load(&args.scenario, &args.overrides)?;
     let assembly = resolved.assembly().map_err(|source| CliError::Model {
         path: args.scenario.clone(),
@@ -98,7 +126,7 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
             path: args.scenario.clone(),
             source,
         })?;
-    std::fs::create_dir_all(&args.out).map_err(io(&args.out))?;
+    crate::error::create_out_dir(&args.out)?;
     // One run at a time in a folder: two would interleave their rows in one file.
     let _lock = lock_folder(&args.out)?;
     let csv_path = args.out.join("timeseries.csv");
@@ -115,11 +143,11 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
     let mut csv = CsvWriter::new(file, &columns).map_err(io(&csv_path))?;
     let options = resolved.run_options();
     let mut series = TimeSeries::new(columns.clone(), options.sample_rate);
-    if !args.quiet {
-        eprintln!("mta: {}", describe(&resolved));
-    }
+    // What runs: above the progress bar while it runs, on stderr once the run has ended
+    // without an error (a failure is then the only line).
+    let description = describe(&resolved);
     let bars = Bars::new(args.quiet);
-    let bar = bars.time("simulate", options.duration);
+    let bar = bars.time_with_heading(&description, "simulate", options.duration);
     let t0 = state.t;
     let (mut write_error, mut interrupted) = (None, false);
     let mut last_t = t0;
@@ -152,10 +180,6 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
         path: args.scenario.clone(),
         source,
     })?;
-    // A warning, not progress: printed even with --quiet.
-    if let Some(switch) = &summary.switch {
-        eprintln!("mta: {switch}");
-    }
 
     let figures = headline(&series, resolved.settle());
     let json = serde_json::json!({
@@ -177,7 +201,17 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
         "columns": columns,
     });
     let text = serde_json::to_string_pretty(&json).expect("summaries serialize") + "\n";
-    write_atomic(&summary_path, text.as_bytes()).map_err(io(&summary_path))?;
+    write_atomic(&summary_path, text.as_bytes()).map_err(|e| CliError::Io {
+        path: e.path,
+        source: e.source,
+    })?;
+    if !args.quiet {
+        eprintln!("mta: {description}");
+    }
+    // A warning, not progress: printed even with --quiet.
+    if let Some(switch) = &summary.switch {
+        eprintln!("mta: {switch}");
+    }
     if interrupted {
         return Err(CliError::Interrupted {
             t: last_t,

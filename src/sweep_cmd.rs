@@ -81,10 +81,15 @@ pub struct SweepArgs {
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Cases run at once [default: the available cores].
-    #[arg(long, value_name = "J")]
+    #[arg(
+        long,
+        value_name = "J",
+        allow_negative_numbers = true,
+        value_parser = crate::error::whole_number::<usize>
+    )]
     pub jobs: Option<usize>,
     /// Run only the cases with index % N == K - 1 (1 <= K <= N).
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
     /// Override `KEY=VALUE` applied to every case before its swept values (repeatable), e.g.
     /// `--set run.duration=5`.
@@ -142,6 +147,9 @@ pub enum SweepError {
         /// What is wrong.
         reason: &'static str,
     },
+    /// The output directory (`--out`) cannot be made.
+    #[error("{0}")]
+    OutDir(#[from] crate::error::OutDirError),
     /// An output file could not be read or written.
     #[error("{}: {message}", shown(path))]
     Output {
@@ -598,6 +606,13 @@ pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
         Some(j) => j,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
+    if let Some(o) = crate::scenario_cmd::bad_override(&args.set) {
+        return Err(SweepError::Argument {
+            option: "--set",
+            value: o.clone(),
+            reason: crate::scenario_cmd::CONTROL_IN_OVERRIDE,
+        });
+    }
     let sweep = Sweep::load(&args.sweep)?;
     let total = sweep.len();
     let cases: Vec<Case> = (0..total)
@@ -638,10 +653,7 @@ pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
         .filter(|c| !finished[c.index])
         .collect();
     let skipped = selected.len() - todo.len();
-    std::fs::create_dir_all(&args.out).map_err(|e| SweepError::Output {
-        path: args.out.clone(),
-        message: e.to_string(),
-    })?;
+    crate::error::create_out_dir(&args.out)?;
     if !args.quiet {
         eprintln!(
             "mta: sweep {}: {total} cases, {} in this shard, {skipped} done already, {} to run on {jobs} threads",

@@ -347,7 +347,88 @@ const CASES: &[Case] = &[
             ("outfile", Text("x")),
         ],
         args: &["simulate", "{D}/ok.toml", "--out", "{D}/outfile"],
-        needles: &["{D}/outfile"],
+        needles: &["--out {D}/outfile", "expects a directory"],
+    },
+    // The output directory below an existing file.
+    Case {
+        kind: "scenario",
+        files: &[
+            ("ok.toml", Text("[run]\nduration = 0.1\n")),
+            ("outfile", Text("x")),
+        ],
+        args: &["simulate", "{D}/ok.toml", "--out", "{D}/outfile/run"],
+        needles: &[
+            "--out {D}/outfile/run",
+            "{D}/outfile is",
+            "expects a directory",
+        ],
+    },
+    // Runs that fail after their setup, without -q: the error is the only line (the line
+    // saying what runs came first). Fixed-step RK4 beyond its stability limit (see
+    // cli_scenario.rs), and a speed DOPRI5 finds stiff.
+    Case {
+        kind: "scenario",
+        files: &[],
+        args: &[
+            "simulate",
+            "{M}/scenarios/tractor-seedbed.toml",
+            "--out",
+            "{D}/out",
+            "--set",
+            "run.method=rk4",
+            "--set",
+            "run.sample_rate=0.5",
+            "--set",
+            "run.max_step=0.2",
+            "--set",
+            "run.duration=30",
+        ],
+        needles: &["tractor-seedbed.toml", "simulation failed"],
+    },
+    Case {
+        kind: "scenario",
+        files: &[],
+        args: &[
+            "simulate",
+            "{M}/scenarios/assembly-seedbed.toml",
+            "--out",
+            "{D}/out",
+            "--set",
+            "run.duration=0.5",
+            "--set",
+            "run.speed=0.1",
+        ],
+        needles: &["assembly-seedbed.toml"],
+    },
+    // The temporary file of summary.json is a directory: the error names it, not
+    // summary.json.
+    Case {
+        kind: "scenario",
+        files: &[("out/summary.json.tmp", Dir)],
+        args: &[
+            "simulate",
+            "{M}/scenarios/tractor-seedbed.toml",
+            "--out",
+            "{D}/out",
+            "--set",
+            "run.duration=0.05",
+            "-q",
+        ],
+        needles: &["{D}/out/summary.json.tmp:"],
+    },
+    // The same without -q: the error is the only line.
+    Case {
+        kind: "scenario",
+        files: &[("out/summary.json.tmp", Dir)],
+        args: &[
+            "simulate",
+            "{M}/scenarios/tractor-seedbed.toml",
+            "--out",
+            "{D}/out",
+            "--set",
+            "run.duration=0.05",
+        ],
+        needles: &["{D}/out/summary.json.tmp:"],
     },
     // ---------------------------------------------------------------- --set overrides
     // An empty key.
@@ -405,6 +486,48 @@ const CASES: &[Case] = &[
             "run=5",
         ],
         needles: &["run", "a table"],
+    },
+    // A line break in an override: the TOML value ended there and the rest was dropped
+    // without a word (here a whole section).
+    Case {
+        kind: "override",
+        files: &[],
+        args: &[
+            "simulate",
+            "{M}/scenarios/tractor-seedbed.toml",
+            "--out",
+            "{D}/out",
+            "--set",
+            "run.speed=3.0\n[tractor]\nfront_axle=99",
+        ],
+        needles: &[
+            "--set run.speed=3.0\\n[tractor]\\nfront_axle=99",
+            "control character",
+        ],
+    },
+    Case {
+        kind: "override",
+        files: &[],
+        args: &[
+            "modes",
+            "{M}/scenarios/tractor-seedbed.toml",
+            "--set",
+            "tractor.track=2\r",
+        ],
+        needles: &["--set tractor.track=2\\r", "control character"],
+    },
+    Case {
+        kind: "override",
+        files: &[],
+        args: &[
+            "sweep",
+            "{M}/sweeps/example.toml",
+            "--out",
+            "{D}/o",
+            "--set",
+            "run.duration=1\nrun.speed=9",
+        ],
+        needles: &["--set run.duration=1\\nrun.speed=9", "control character"],
     },
     // -------------------------------------------- profile CSV (field kind = "csv")
     // No `right` column.
@@ -665,6 +788,13 @@ const CASES: &[Case] = &[
         args: &["modes", "{D}/sc\r\nen.toml"],
         needles: &["{D}/sc\\r\\nen.toml"],
     },
+    // A URDF given to `modes` (was read as TOML: "TOML syntax error: key with no value").
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &["modes", "{M}/tests/data/trees/chain_5.urdf"],
+        needles: &["chain_5.urdf", "model file type", "scenario .toml"],
+    },
     // A reproduction too short to settle.
     Case {
         kind: "cli",
@@ -684,6 +814,90 @@ const CASES: &[Case] = &[
         files: &[],
         args: &["reproduce", "--out", "{D}/repro", "--ensemble", "many"],
         needles: &["--ensemble"],
+    },
+    // Negative numbers reach the range checks (clap took them for flags: "unexpected
+    // argument '-1' found").
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &["reproduce", "--out", "{D}/repro", "--duration", "-1"],
+        needles: &["--duration -1", "at least 2 s"],
+    },
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &["reproduce", "--out", "{D}/repro", "--ensemble", "-1"],
+        needles: &["'-1'", "--ensemble", "must not be negative"],
+    },
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &[
+            "profile",
+            "generate",
+            "--field",
+            "iso8608",
+            "--seed",
+            "-1",
+            "--out",
+            "{D}/z.csv",
+        ],
+        needles: &["'-1'", "--seed", "must not be negative"],
+    },
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &[
+            "sweep",
+            "{M}/sweeps/example.toml",
+            "--out",
+            "{D}/o",
+            "--jobs",
+            "-2",
+        ],
+        needles: &["'-2'", "--jobs", "must not be negative"],
+    },
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &[
+            "sweep",
+            "{M}/sweeps/example.toml",
+            "--out",
+            "{D}/o",
+            "--shard",
+            "-1/3",
+        ],
+        needles: &["--shard -1/3", "K/N"],
+    },
+    // The output directory of a reproduction or a sweep is an existing file (said "File
+    // exists (os error 17)", twice for reproduce).
+    Case {
+        kind: "cli",
+        files: &[("outfile", Text("x"))],
+        args: &[
+            "reproduce",
+            "--out",
+            "{D}/outfile",
+            "--duration",
+            "2",
+            "--ensemble",
+            "0",
+        ],
+        needles: &["--out {D}/outfile", "expects a directory"],
+    },
+    Case {
+        kind: "cli",
+        files: &[("outfile", Text("x"))],
+        args: &[
+            "sweep",
+            "{M}/sweeps/example.toml",
+            "--out",
+            "{D}/outfile",
+            "--set",
+            "run.duration=0.1",
+        ],
+        needles: &["--out {D}/outfile", "expects a directory"],
     },
 ];
 
