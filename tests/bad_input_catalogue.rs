@@ -365,7 +365,7 @@ const CASES: &[Case] = &[
     },
     // Runs that fail after their setup, without -q: the error is the only line (the line
     // saying what runs came first). Fixed-step RK4 beyond its stability limit (see
-    // cli_scenario.rs), and a speed DOPRI5 finds stiff.
+    // cli_scenario.rs), and a speed DOPRI5 alone finds stiff (the default `auto` runs it).
     Case {
         kind: "scenario",
         files: &[],
@@ -397,8 +397,10 @@ const CASES: &[Case] = &[
             "run.duration=0.5",
             "--set",
             "run.speed=0.1",
+            "--set",
+            "run.method=dopri5",
         ],
-        needles: &["assembly-seedbed.toml"],
+        needles: &["assembly-seedbed.toml", "stiff for DOPRI5"],
     },
     // The temporary file of summary.json is a directory: the error names it, not
     // summary.json.

@@ -5,7 +5,7 @@ use std::ops::ControlFlow;
 use crate::number_text::short;
 use appell::integrate::{IntegrateError, RunSummary, Settings};
 use appell::simulation::{Method, SimOptions, simulate};
-use appell::{DynamicsError, Model, State, Workspace};
+use appell::{BodyId, DynamicsError, Model, State, Workspace};
 
 use crate::assembly::Assembly;
 use crate::output;
@@ -208,38 +208,50 @@ fn frame_name(body: &str) -> String {
     }
 }
 
-/// The first physically impossible thing a sample shows ([`RunError::Overturned`],
-/// [`RunError::WheelBelowGround`]), from the workspace and the row's values.
-fn breakdown(assembly: &Assembly, ws: &Workspace, t: f64, values: &[f64]) -> Option<RunError> {
-    let frames = [
-        ("front", Some(assembly.front)),
-        ("rear", Some(assembly.rear)),
-    ];
-    let sower = [("sower", assembly.sower)];
-    for (body, id) in frames.into_iter().chain(sower) {
-        let Some(id) = id else { continue };
-        // The z axis's world z component: cos of the tilt from upright.
-        let up = ws.pose(id).rotation[(2, 2)];
-        if up < 0.0 {
-            return Some(RunError::Overturned {
-                body,
-                t,
-                tilt: up.clamp(-1.0, 1.0).acos(),
-            });
-        }
+/// What a sample is checked for ([`RunError::Overturned`], [`RunError::WheelBelowGround`]):
+/// the frames and where the rows hold the wheels' dynamic radii, found once per run.
+struct Breakdown {
+    frames: Vec<(&'static str, BodyId)>,
+    /// (wheel, index of its `rd` in a row's values).
+    radii: Vec<(&'static str, usize)>,
+}
+
+impl Breakdown {
+    fn new(assembly: &Assembly) -> Self {
+        let mut frames = vec![("front", assembly.front), ("rear", assembly.rear)];
+        frames.extend(assembly.sower.map(|s| ("sower", s)));
+        let n_body = output::body_names(assembly).len() * output::BODY_QUANTITIES.len();
+        let rd_at = output::WHEEL_QUANTITIES
+            .iter()
+            .position(|&q| q == "rd")
+            .expect("rd is a wheel column");
+        let radii = output::wheel_names(assembly)
+            .into_iter()
+            .enumerate()
+            .map(|(k, w)| (w, n_body + k * output::WHEEL_QUANTITIES.len() + rd_at))
+            .collect();
+        Self { frames, radii }
     }
-    let n_body = output::body_names(assembly).len() * output::BODY_QUANTITIES.len();
-    let rd_at = output::WHEEL_QUANTITIES
-        .iter()
-        .position(|&q| q == "rd")
-        .expect("rd is a wheel column");
-    for (k, wheel) in output::wheel_names(assembly).into_iter().enumerate() {
-        let rd = values[n_body + k * output::WHEEL_QUANTITIES.len() + rd_at];
-        if rd < 0.0 {
-            return Some(RunError::WheelBelowGround { wheel, t, rd });
+
+    /// The first physically impossible thing the sample at `t` shows, from the workspace and
+    /// the row's values.
+    fn check(&self, ws: &Workspace, t: f64, values: &[f64]) -> Option<RunError> {
+        for &(body, id) in &self.frames {
+            // The z axis's world z component: cos of the tilt from upright.
+            let up = ws.pose(id).rotation[(2, 2)];
+            if up < 0.0 {
+                return Some(RunError::Overturned {
+                    body,
+                    t,
+                    tilt: up.clamp(-1.0, 1.0).acos(),
+                });
+            }
         }
+        self.radii.iter().find_map(|&(wheel, k)| {
+            let rd = values[k];
+            (rd < 0.0).then_some(RunError::WheelBelowGround { wheel, t, rd })
+        })
     }
-    None
 }
 
 /// Simulates the assembly from `state`, calling `on_row(t, values)` with the values of the
@@ -278,12 +290,13 @@ pub fn run(
         switch_partitions: true,
     };
     let mut values = Vec::with_capacity(output::columns(assembly).len());
+    let checks = Breakdown::new(assembly);
     let mut broken = None;
     let mut observer = |_m: &Model, ws: &Workspace, t: f64, _q: &[f64], u: &[f64], _v: &[f64]| {
         values.clear();
         output::row(assembly, ws, u, &mut values);
         on_row(t, &values)?;
-        broken = breakdown(assembly, ws, t, &values);
+        broken = checks.check(ws, t, &values);
         if broken.is_some() {
             ControlFlow::Break(())
         } else {
