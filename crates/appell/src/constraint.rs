@@ -370,7 +370,7 @@ struct ContactGeometry {
     c: Vec3,
     /// Spin axis (unit).
     a: Vec3,
-    /// Contact offset $r\,d$ from the centre.
+    /// Contact offset $r\\,d$ from the centre.
     rd: Vec3,
     /// Longitudinal and lateral directions.
     e1: Vec3,
