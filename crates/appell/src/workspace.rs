@@ -245,8 +245,12 @@ impl Workspace {
         self.ext.iter_mut().for_each(|f| *f = Force::zero());
     }
     /// Applies a force `force` (world axes, N) at the world point `point` of `body`; it acts
-    /// in every dynamics call until [`clear_external_forces`](Self::clear_external_forces).
-    /// Call after the kinematics of the configuration it is meant for.
+    /// in the joint-space dynamics calls (forward and inverse dynamics, the bias) until
+    /// [`clear_external_forces`](Self::clear_external_forces). Call after the kinematics of
+    /// the configuration it is meant for. The reduced equations
+    /// ([`reduced_dynamics`](crate::reduced::reduced_dynamics), and so a simulation) clear
+    /// these forces first and apply the model's force elements, which call this method:
+    /// there a load belongs in a [`ForceElement`](crate::ForceElement).
     #[inline]
     pub fn apply_force(&mut self, body: BodyId, point: &Vec3, force: &Vec3) {
         let r = point - self.pose[body.0].translation;

@@ -249,6 +249,13 @@ pub fn velocities_from_pseudo(
 /// at time `t`, coordinates `q`, pseudo-velocities `v` and joint forces `tau` (`None`: zero),
 /// with every force element of the model applied.
 ///
+/// The applied loads are the model's force elements and `tau` alone: the evaluation first
+/// clears the workspace's external forces ([`Workspace::clear_external_forces`]), so that it
+/// is a function of $(t, q, v)$ only and never of an earlier call's loads. A load for the
+/// reduced equations (and so for [`simulate`](crate::simulation::simulate)) belongs in a
+/// [`ForceElement`](crate::ForceElement); forces from [`Workspace::apply_force`] before the
+/// call are dropped.
+///
 /// Pipeline: positions → $A, b$ → $G, g$ → $u = G v + g$ → $\tilde M$ (as
 /// [`Workspace::mass_projection`] says: from composite inertias and the pseudo-velocity
 /// Jacobians, or CRBA's $M$ projected) and its Cholesky factor → velocities → $\gamma$, $w$
