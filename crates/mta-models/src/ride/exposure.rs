@@ -24,7 +24,10 @@ use super::stats::{kahan_sum, rms};
 /// Weighted RMS acceleration of the raw acceleration `a` (m/s², sampled at
 /// `sample_rate` Hz): filters with [`WeightingFilter`] from rest, drops the
 /// first `settle` seconds (start-up transient; 0 keeps everything) and
-/// returns the RMS of the rest.
+/// returns the RMS of the rest. The filter needs `sample_rate` above twice the weighting's
+/// corners, i.e. above 200 Hz for the ISO 2631-1 weightings; for a record sampled at 200 Hz
+/// or less weigh it with [`weight_in_frequency_domain`](super::weight_in_frequency_domain)
+/// and take [`stats::rms`](super::stats::rms) of the result.
 pub fn weighted_rms(a: &[f64], sample_rate: f64, weighting: Weighting, settle: f64) -> Result<f64> {
     if !(settle.is_finite() && settle >= 0.0) {
         return Err(RideError::BadSetting {

@@ -336,7 +336,9 @@ pub struct WeightingFilter {
 
 impl WeightingFilter {
     /// Designs the filter of `params` at `sample_rate` Hz, which must exceed
-    /// twice every finite corner frequency $f_1 \dots f_6$.
+    /// twice every finite corner frequency $f_1 \dots f_6$: for the ISO 2631-1 weightings,
+    /// whose band limit $f_2$ is 100 Hz, more than 200 Hz (so not the 200 Hz of a default
+    /// run's output; [`weight_in_frequency_domain`] weighs any sample rate exactly).
     pub fn new(params: &WeightingParameters, sample_rate: f64) -> Result<Self> {
         check_positive("sample_rate", sample_rate)?;
         params.validate()?;
@@ -346,7 +348,7 @@ impl WeightingFilter {
                 return Err(RideError::BadSetting {
                     name: "sample_rate",
                     value: sample_rate,
-                    reason: "must exceed twice every corner frequency of the weighting",
+                    reason: "must exceed twice every corner frequency of the weighting (the 100 Hz band limit of the ISO 2631-1 weightings needs more than 200 Hz; weight_in_frequency_domain has no such limit)",
                 });
             }
         }

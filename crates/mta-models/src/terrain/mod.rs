@@ -43,11 +43,15 @@
 //!
 //! // The seedbed with tracks 1.86 m apart.
 //! let ground = PaperField::Seedbed.two_track(1.86).unwrap();
-//! let (x, l, v) = (10.0, 2.86, 2.8);
-//! let front = ground.h(x, 0.93);
-//! // The rear-left wheel, l behind, sees the same height l/v seconds later.
-//! let rear_later = ground.h(x + v * (l / v) - l, 0.93);
-//! assert!((front - rear_later).abs() < 1e-12);
+//! // The left wheels at speed v, the rear one l behind the front one: heights in time.
+//! let (x0, l, v) = (10.0, 2.86, 2.8);
+//! let front = |t: f64| ground.h(x0 + v * t, 0.93);
+//! let rear = |t: f64| ground.h(x0 - l + v * t, 0.93);
+//! let t = 1.3;
+//! // The rear wheel sees what the front one saw, l/v seconds later (eq. (7)) ...
+//! assert!((rear(t + l / v) - front(t)).abs() < 1e-12);
+//! // ... and at the same instant a different height.
+//! assert!((rear(t) - front(t)).abs() > 1e-3);
 //!
 //! // Statistics close to the paper's (range 0.115 m, median 0.0252 m, std 0.025 m).
 //! let st = PaperField::Seedbed.statistics().left;
