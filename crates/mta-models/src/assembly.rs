@@ -417,6 +417,11 @@ impl Assembly {
     /// discards is only the slip and governor building up. If the equilibrium solve fails
     /// (e.g. a parameter set with no equilibrium), the design geometry of
     /// [`Assembly::design_state`] is returned, as before.
+    ///
+    /// # Errors
+    /// [`DynamicsError::NonFinite`](appell::DynamicsError::NonFinite) (`what` = `"speed"`)
+    /// for a working speed that is not finite, before anything is computed; the errors of the
+    /// kinematics.
     pub fn initial_state(&self, terrain: &dyn HeightField) -> Result<State, appell::DynamicsError> {
         let design = self.design_state(terrain)?;
         let Ok(q) = self.settle(&design.q) else {
@@ -529,7 +534,18 @@ impl Assembly {
     /// moving forward at the working speed with the wheels spinning at $v / r$ (design axle
     /// height). The pseudo-velocities follow the model's partition at this configuration.
     /// The start of the equilibrium solve of [`Assembly::initial_state`].
+    ///
+    /// # Errors
+    /// As [`Assembly::initial_state`].
     pub fn design_state(&self, terrain: &dyn HeightField) -> Result<State, appell::DynamicsError> {
+        let speed = self.config.speed;
+        if !speed.is_finite() {
+            return Err(appell::DynamicsError::NonFinite {
+                what: "speed",
+                index: 0,
+                value: speed,
+            });
+        }
         let t = &self.config.tractor;
         let model = &self.model;
         let half = t.track / 2.0;

@@ -887,3 +887,22 @@ fn parked_tractor_comes_to_rest_without_chatter() {
     assert!(v_late < 1e-3, "still moving: {v_late} m/s");
     assert!(st.rejected < 20 && st.accepted < 1000, "{st:?}");
 }
+
+/// A working speed that is not finite is refused when the start is formed, naming it (it
+/// used to pass into the state and stop the run at t = 0 with "non-finite state").
+#[test]
+fn a_non_finite_speed_is_refused_at_the_start() {
+    let ground = flat();
+    for speed in [f64::NAN, f64::INFINITY] {
+        let a = Assembly::build(&config(false, speed), Arc::clone(&ground)).expect("builds");
+        for e in [
+            a.initial_state(&*ground).unwrap_err(),
+            a.design_state(&*ground).unwrap_err(),
+        ] {
+            assert!(
+                matches!(e, appell::DynamicsError::NonFinite { what: "speed", .. }),
+                "{e}"
+            );
+        }
+    }
+}
