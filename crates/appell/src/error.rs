@@ -10,8 +10,6 @@ pub enum InertiaViolation {
     NonFinite,
     /// The mass is negative.
     NegativeMass,
-    /// A massless body has a nonzero rotational inertia.
-    MasslessWithInertia,
     /// The inertia tensor is not symmetric.
     NotSymmetric,
     /// A principal moment is negative (the tensor is not positive semidefinite).
@@ -25,7 +23,6 @@ impl std::fmt::Display for InertiaViolation {
         f.write_str(match self {
             Self::NonFinite => "non-finite mass, centre of mass or inertia",
             Self::NegativeMass => "negative mass",
-            Self::MasslessWithInertia => "zero mass with a nonzero inertia tensor",
             Self::NotSymmetric => "inertia tensor not symmetric",
             Self::NotPositiveSemidefinite => "inertia tensor not positive semidefinite",
             Self::TriangleInequality => "principal moments violate the triangle inequality",

@@ -106,10 +106,15 @@ impl Inertia {
     pub fn spatial(&self) -> SpatialInertia {
         SpatialInertia::from_com(self.mass, &self.com, &self.inertia)
     }
-    /// Checks the physical rules: finite entries; mass ≥ 0; a massless body has no
-    /// rotational inertia; the tensor is symmetric and positive semidefinite and its
-    /// principal moments satisfy the triangle inequality. Relative tolerance $10^{-9}$ of
-    /// the largest moment.
+    /// Checks the physical rules: finite entries; mass ≥ 0; the tensor is symmetric and
+    /// positive semidefinite and its principal moments satisfy the triangle inequality.
+    /// Relative tolerance $10^{-9}$ of the largest moment.
+    ///
+    /// A mass of zero with a nonzero tensor is valid: a body with rotational inertia only
+    /// (the limit of a ring whose mass goes to zero as its radius grows). Its spatial inertia
+    /// $\begin{pmatrix} J & 0 \cr 0 & 0 \end{pmatrix}$ is positive semidefinite, it resists
+    /// angular but not linear acceleration, and the centre of mass does not matter. Such
+    /// links are common in URDF files, and Pinocchio accepts them.
     pub fn validate(&self) -> Result<(), InertiaViolation> {
         let finite = self.mass.is_finite()
             && self.com.iter().all(|v| v.is_finite())
@@ -122,13 +127,6 @@ impl Inertia {
         }
         let scale = self.inertia.abs().max();
         let tol = 1e-9 * scale.max(f64::MIN_POSITIVE);
-        if self.mass == 0.0 {
-            return if scale == 0.0 {
-                Ok(())
-            } else {
-                Err(InertiaViolation::MasslessWithInertia)
-            };
-        }
         if (self.inertia - self.inertia.transpose()).abs().max() > tol {
             return Err(InertiaViolation::NotSymmetric);
         }
@@ -180,9 +178,19 @@ mod tests {
             Inertia::diagonal(f64::NAN, Vec3::zeros(), 1.0, 1.0, 1.0).validate(),
             Err(InertiaViolation::NonFinite)
         );
+        // Rotational inertia only: valid, and held to the same rules on the tensor.
+        assert!(
+            Inertia::diagonal(0.0, Vec3::zeros(), 1.0, 1.0, 1.0)
+                .validate()
+                .is_ok()
+        );
         assert_eq!(
-            Inertia::diagonal(0.0, Vec3::zeros(), 1.0, 1.0, 1.0).validate(),
-            Err(InertiaViolation::MasslessWithInertia)
+            Inertia::diagonal(0.0, Vec3::zeros(), 1.0, 1.0, 3.0).validate(),
+            Err(InertiaViolation::TriangleInequality)
+        );
+        assert_eq!(
+            Inertia::diagonal(0.0, Vec3::zeros(), -1.0, 1.0, 1.0).validate(),
+            Err(InertiaViolation::NotPositiveSemidefinite)
         );
     }
 

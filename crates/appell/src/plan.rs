@@ -20,8 +20,9 @@ pub(crate) struct BodyPlan {
     /// and whether it is the negative one. Its rotation mixes two columns of the
     /// joint-frame rotation instead of a general axis-angle product.
     pub coordinate_axis: Option<(usize, bool)>,
-    /// Zero mass (and so, by validation, zero rotational inertia): the body adds no world
-    /// inertia and no inertial force.
+    /// Zero mass and zero rotational inertia: the body adds no world inertia and no
+    /// inertial force. (A body of zero mass with a rotational inertia, which validation
+    /// allows, is not massless here: it resists angular acceleration.)
     pub massless: bool,
     /// The inertia tensor about the centre of mass is diagonal in body axes.
     pub diagonal_inertia: bool,

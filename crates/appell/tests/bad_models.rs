@@ -356,7 +356,8 @@ fn urdf_inertia_rules() {
         (("NaN", "1", "1", "1"), NonFinite),
         (("1", "NaN", "1", "1"), NonFinite),
         (("1", "1", "inf", "1"), NonFinite),
-        (("0", "1", "1", "1"), MasslessWithInertia),
+        (("0", "1", "1", "3"), TriangleInequality),
+        (("0", "-1", "1", "1"), NotPositiveSemidefinite),
     ];
     for ((m, a, b, c), violation) in cases {
         assert_eq!(
@@ -402,8 +403,8 @@ fn builder_inertia_rules() {
         (Inertia::diagonal(2.0, com, 1.0, f64::NAN, 1.0), NonFinite),
         (Inertia::diagonal(f64::NAN, com, 1.0, 1.0, 1.0), NonFinite),
         (
-            Inertia::diagonal(0.0, com, 1.0, 1.0, 1.0),
-            MasslessWithInertia,
+            Inertia::diagonal(0.0, com, 0.1, 0.2, 0.5),
+            TriangleInequality,
         ),
     ];
     for (inertia, violation) in cases {
