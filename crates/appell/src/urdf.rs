@@ -12,8 +12,26 @@
 //! The joint frame is the parent link frame composed with `<origin xyz rpy>`, with
 //! $R = R_z(\text{yaw}) R_y(\text{pitch}) R_x(\text{roll})$. `<inertial>` gives the mass,
 //! the centre of mass (`<origin xyz>`) and the inertia tensor about it in the axes of
-//! `<origin rpy>`. A link without `<inertial>` is massless. Limits, damping and geometry are
-//! ignored. Element order in the file does not matter.
+//! `<origin rpy>`. A link without `<inertial>` is massless. A mass of zero with a nonzero
+//! inertia tensor is kept as it is (a body with rotational inertia only: its spatial inertia
+//! is still positive semidefinite, see [`Inertia::validate`]), as Pinocchio does. Limits,
+//! damping and geometry are ignored. Element order in the file does not matter.
+//!
+//! **The root.** The link that is no joint's child is the root link. [`RootJoint`] welds it
+//! to the world ([`RootJoint::Fixed`]) or lets it float ([`RootJoint::Free`]) by a joint the
+//! importer adds, named [`ROOT_JOINT`] (`root_joint`, or `root_joint_2`, ... if the file
+//! already has a joint of that name).
+//!
+//! **A link named `world`** at the root, with no mass (no `<inertial>`, or mass 0; its inertia
+//! tensor is then ignored), is the world itself, as in ROS, Gazebo and Drake: no body and no
+//! root joint is made for it, and the file's joints from it attach the robot — a `fixed`
+//! joint welds its child to the world at the joint's `<origin>` (the child stays a named
+//! frame, fixed to the world), a `floating` joint makes it free, a `revolute` etc. joint
+//! hinges it to the world. Several robots may hang from `world`. Such a file is loaded with
+//! [`RootJoint::Fixed`]; [`RootJoint::Free`], a `world` link that is some joint's child or
+//! that has a mass are [`UrdfError::WorldLink`]. (Pinocchio does not single out the name:
+//! there a `world` link is an ordinary massless body welded to Pinocchio's own `universe`
+//! frame, and a free-flyer root joint would make that body float.)
 
 use std::path::{Path, PathBuf};
 
@@ -26,15 +44,58 @@ use crate::joint::JointKind;
 use crate::model::Model;
 use crate::spatial::{Mat3, Transform, Vec3};
 
+/// The name of the joint the importer adds between the world and the root link
+/// ([`RootJoint`]), unless the URDF has a joint of that name: then the first of
+/// `root_joint_2`, `root_joint_3`, ... that the URDF does not have. Either way it is the joint
+/// of the model's first body (`model.bodies()[0].joint.name`) under [`RootJoint::Free`], and
+/// the last name of [`Model::fixed_joints`] under [`RootJoint::Fixed`]. No joint is added when
+/// the root link is `world` (see the [module docs](self)).
+pub const ROOT_JOINT: &str = "root_joint";
+
 /// How the URDF's root link is attached to the world.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 #[non_exhaustive]
 pub enum RootJoint {
-    /// The root link is the world (fixed base, as Pinocchio's `buildModel` without a root joint).
+    /// The root link is welded to the world at the origin (fixed base, as Pinocchio's
+    /// `buildModel` without a root joint), by a fixed joint named [`ROOT_JOINT`]. A root
+    /// link named `world` is the world itself, and the file's joints from it attach the robot.
     #[default]
     Fixed,
-    /// The root link floats on a [`JointKind::Free`] joint named `root_joint`.
+    /// The root link floats on a [`JointKind::Free`] joint named [`ROOT_JOINT`]. An error
+    /// ([`WorldLinkViolation::FreeRoot`]) when the root link is `world`: give the base a
+    /// `floating` joint from `world` in the file instead.
     Free,
+}
+
+/// Why a link named `world` cannot stand for the world.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum WorldLinkViolation {
+    /// It is the child of a joint (the world is the root of the tree).
+    Child {
+        /// The joint.
+        joint: String,
+    },
+    /// It has a mass (the world has none).
+    Mass {
+        /// The mass.
+        mass: f64,
+    },
+    /// [`RootJoint::Free`] asks the root link, here the world, to float.
+    FreeRoot,
+}
+
+impl std::fmt::Display for WorldLinkViolation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Child { joint } => write!(f, "it is the child of joint '{joint}'"),
+            Self::Mass { mass } => write!(f, "it has mass {mass}"),
+            Self::FreeRoot => f.write_str(
+                "RootJoint::Free cannot make the world float (load with RootJoint::Fixed and \
+                 give the base a 'floating' joint from 'world' in the file)",
+            ),
+        }
+    }
 }
 
 /// Errors of URDF import.
@@ -79,6 +140,13 @@ pub enum UrdfError {
         element: &'static str,
         /// The name, control characters escaped.
         name: String,
+    },
+    /// A link named `world` stands for the world (the ROS convention), but cannot: it is a
+    /// joint's child, has a mass, or [`RootJoint::Free`] was asked for.
+    #[error("link 'world' stands for the world, but {reason}")]
+    WorldLink {
+        /// What is wrong.
+        reason: WorldLinkViolation,
     },
     /// No link without a parent: the joints form a cycle, or there are no links.
     #[error("no root link (no links, or the joints form a cycle)")]
@@ -155,8 +223,29 @@ fn pose(p: &urdf_rs::Pose) -> Transform {
 }
 
 fn builder_from_robot(robot: &urdf_rs::Robot, root: RootJoint) -> Result<ModelBuilder, UrdfError> {
+    let world_link = robot.links.iter().find(|l| l.name == WORLD);
+    if let Some(w) = world_link {
+        if let Some(j) = robot.joints.iter().find(|j| j.child.link == WORLD) {
+            return Err(UrdfError::WorldLink {
+                reason: WorldLinkViolation::Child {
+                    joint: j.name.clone(),
+                },
+            });
+        }
+        let mass = w.inertial.mass.value;
+        if mass != 0.0 {
+            return Err(UrdfError::WorldLink {
+                reason: WorldLinkViolation::Mass { mass },
+            });
+        }
+        if root == RootJoint::Free {
+            return Err(UrdfError::WorldLink {
+                reason: WorldLinkViolation::FreeRoot,
+            });
+        }
+    }
     let mut b = ModelBuilder::new();
-    for link in &robot.links {
+    for link in robot.links.iter().filter(|l| l.name != WORLD) {
         let i = &link.inertial;
         let t = &i.inertia;
         let tensor = Mat3::new(
@@ -200,18 +289,23 @@ fn builder_from_robot(robot: &urdf_rs::Robot, root: RootJoint) -> Result<ModelBu
             pose(&j.origin),
         );
     }
-    // A parent that is no link leaves its child without a root above it: name it, rather
-    // than report the missing root that follows.
-    if let Some(j) = robot
-        .joints
-        .iter()
-        .find(|j| !robot.links.iter().any(|l| l.name == j.parent.link))
-    {
-        return Err(UrdfError::Model(ModelError::UnknownParent {
-            kind: ElementKind::Joint,
-            name: j.name.clone(),
-            parent: j.parent.link.clone(),
-        }));
+    // A parent or child that is no link leaves links without a root above them, or a
+    // second root: name it, rather than report the missing or extra root that follows.
+    let is_link = |name: &str| robot.links.iter().any(|l| l.name == name);
+    for j in &robot.joints {
+        if !is_link(&j.parent.link) {
+            return Err(UrdfError::Model(ModelError::UnknownParent {
+                kind: ElementKind::Joint,
+                name: j.name.clone(),
+                parent: j.parent.link.clone(),
+            }));
+        }
+        if !is_link(&j.child.link) {
+            return Err(UrdfError::Model(ModelError::UnknownChild {
+                joint: j.name.clone(),
+                child: j.child.link.clone(),
+            }));
+        }
     }
     let mut roots = robot
         .links
@@ -224,16 +318,30 @@ fn builder_from_robot(robot: &urdf_rs::Robot, root: RootJoint) -> Result<ModelBu
             second: second.name.clone(),
         });
     }
+    if world_link.is_some() {
+        // The root is the world itself: the file's own joints attach the robot to it.
+        return Ok(b);
+    }
     let kind = match root {
         RootJoint::Fixed => JointKind::Fixed,
         RootJoint::Free => JointKind::Free,
     };
     b.joint(
-        "root_joint",
+        root_joint_name(robot),
         kind,
         WORLD,
         first.name.clone(),
         Transform::identity(),
     );
     Ok(b)
+}
+
+/// [`ROOT_JOINT`], or, if the URDF has a joint of that name, the first of `root_joint_2`,
+/// `root_joint_3`, ... that it has not.
+fn root_joint_name(robot: &urdf_rs::Robot) -> String {
+    let taken = |name: &str| robot.joints.iter().any(|j| j.name == name);
+    std::iter::once(ROOT_JOINT.to_string())
+        .chain((2..).map(|k| format!("{ROOT_JOINT}_{k}")))
+        .find(|name| !taken(name))
+        .expect("fewer joints than names")
 }

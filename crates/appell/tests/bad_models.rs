@@ -5,7 +5,7 @@
 use appell::dynamics::{
     bias, forward_dynamics, forward_dynamics_crba, gravity, inverse_dynamics, mass_matrix,
 };
-use appell::urdf::{RootJoint, UrdfError, parse_urdf};
+use appell::urdf::{RootJoint, UrdfError, WorldLinkViolation, parse_urdf};
 use appell::{
     DynamicsError, ElementKind, Inertia, InertiaViolation, JointKind, Mat3, Model, ModelBuilder,
     ModelError, PlacementViolation, Transform, Vec3, WORLD, Workspace,
@@ -221,6 +221,81 @@ fn unknown_child_link() {
             child: "ghost".to_string()
         }
     );
+}
+
+#[test]
+fn unknown_child_link_leaves_another_root() {
+    // The only joint points at a missing child, so l1 has no parent either: the missing child
+    // is what is wrong, not the second root.
+    let parts = [link("base"), link("l1"), revolute("j1", "base", "ghost")];
+    assert_eq!(
+        model_err(&robot(&parts)),
+        ModelError::UnknownChild {
+            joint: "j1".to_string(),
+            child: "ghost".to_string()
+        }
+    );
+    let text = urdf_err(&robot(&parts)).to_string();
+    assert!(text.contains("'j1'") && text.contains("'ghost'"), "{text}");
+}
+
+/// A `world` link at the root: world -fix-> base -j1-> l1.
+fn world_parts() -> Vec<String> {
+    let mut parts = good_parts();
+    parts.push(r#"<link name="world"/>"#.to_string());
+    parts.push(joint("fix", "fixed", "world", "base", ""));
+    parts
+}
+
+#[test]
+fn world_link_that_is_a_child() {
+    let mut parts = world_parts();
+    parts.push(joint("up", "fixed", "l1", "world", ""));
+    match urdf_err(&robot(&parts)) {
+        UrdfError::WorldLink {
+            reason: WorldLinkViolation::Child { joint },
+        } => assert_eq!(joint, "up"),
+        other => panic!("expected WorldLink Child, got {other:?}"),
+    }
+}
+
+#[test]
+fn world_link_with_a_mass() {
+    let mut parts = world_parts();
+    parts[3] = link_with_inertial("world", "2", "1", "1", "1");
+    let e = urdf_err(&robot(&parts));
+    match &e {
+        UrdfError::WorldLink {
+            reason: WorldLinkViolation::Mass { mass },
+        } => assert_eq!(*mass, 2.0),
+        other => panic!("expected WorldLink Mass, got {other:?}"),
+    }
+    assert_eq!(
+        e.to_string(),
+        "link 'world' stands for the world, but it has mass 2"
+    );
+}
+
+#[test]
+fn world_link_with_a_free_root() {
+    match parse_urdf(&robot(&world_parts()), RootJoint::Free) {
+        Err(UrdfError::WorldLink {
+            reason: WorldLinkViolation::FreeRoot,
+        }) => {}
+        other => panic!("expected WorldLink FreeRoot, got {other:?}"),
+    }
+}
+
+#[test]
+fn world_link_beside_another_root() {
+    let mut parts = world_parts();
+    parts.push(link("stray"));
+    match urdf_err(&robot(&parts)) {
+        UrdfError::MultipleRoots { first, second } => {
+            assert_eq!((first.as_str(), second.as_str()), ("world", "stray"));
+        }
+        other => panic!("expected MultipleRoots, got {other:?}"),
+    }
 }
 
 #[test]
