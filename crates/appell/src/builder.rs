@@ -26,7 +26,10 @@ struct JointSpec {
 /// and produces an immutable [`Model`].
 ///
 /// Bodies (links) joined by [`JointKind::Fixed`] are merged into one dynamic body; every link
-/// remains a named [`Frame`] with its own mass properties.
+/// remains a named [`Frame`] with its own mass properties. [`PointVelocity`](crate::PointVelocity)
+/// and [`RollingContact`](crate::RollingContact) may name such a link (or a user frame), with
+/// points and axes in its frame ([`resolve_frame`](crate::constraint::resolve_frame)); code that
+/// resolves names with [`resolve_body`](crate::constraint::resolve_body) wants the body's name.
 ///
 /// ```
 /// use appell::{Inertia, JointKind, ModelBuilder, Transform, Vec3, WORLD};

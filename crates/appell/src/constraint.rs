@@ -21,7 +21,7 @@ use std::sync::Arc;
 use nalgebra::{DMatrixViewMut, Matrix3xX};
 
 use crate::model::{BodyId, Model};
-use crate::spatial::Vec3;
+use crate::spatial::{Transform, Vec3};
 use crate::structural::{for_each_ancestor_column, point_bias_acceleration};
 use crate::workspace::Workspace;
 
@@ -35,12 +35,31 @@ pub struct UnknownReference {
     pub name: String,
 }
 
-/// Resolves a body name.
+/// Resolves a body name. A link merged into its parent by a fixed joint is no body (see
+/// [`resolve_frame`]).
 pub fn resolve_body(model: &Model, name: &str) -> Result<BodyId, UnknownReference> {
     model.body_id(name).ok_or_else(|| UnknownReference {
         kind: crate::ElementKind::Body,
         name: name.to_string(),
     })
+}
+
+/// Resolves a body name, or the name of a frame fixed to a body (a link merged into its
+/// parent by a fixed joint, or a user frame; [`Model::body_of_frame`]): the body, and for a
+/// frame its pose in the body frame, in which points and axes given in the frame's axes
+/// are to be expressed. [`PointVelocity`] and [`RollingContact`] accept either name.
+pub fn resolve_frame(
+    model: &Model,
+    name: &str,
+) -> Result<(BodyId, Option<Transform>), UnknownReference> {
+    if let Some(body) = model.body_id(name) {
+        return Ok((body, None));
+    }
+    let (body, placement) = model.body_of_frame(name).ok_or_else(|| UnknownReference {
+        kind: crate::ElementKind::Body,
+        name: name.to_string(),
+    })?;
+    Ok((body, Some(placement)))
 }
 
 /// Clones a boxed constraint (implemented for every `Constraint + Clone`).
@@ -151,7 +170,9 @@ pub struct PointVelocity {
 }
 
 impl PointVelocity {
-    /// The point `point` (body axes) of `body` has no velocity along `direction`.
+    /// The point `point` (body axes) of `body` has no velocity along `direction`. `body` may
+    /// also name a frame fixed to a body, such as a link merged by a fixed joint: `point` and
+    /// a body direction are then in the frame's axes ([`resolve_frame`]).
     pub fn new(
         name: impl Into<String>,
         body: impl Into<String>,
@@ -219,7 +240,16 @@ impl Constraint for PointVelocity {
         1
     }
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
-        self.body = Some(resolve_body(model, &self.body_name)?);
+        let (body, frame) = resolve_frame(model, &self.body_name)?;
+        self.body = Some(body);
+        if let Some(x) = frame {
+            self.point = x.act_point(&self.point);
+            self.direction = match &self.direction {
+                Direction::World(n) => Direction::World(*n),
+                Direction::Body(n) => Direction::Body(x.rotation * n),
+                Direction::Horizontal(n) => Direction::Horizontal(x.rotation * n),
+            };
+        }
         Ok(())
     }
     fn rows(
@@ -302,7 +332,8 @@ pub struct RollingContact {
 
 impl RollingContact {
     /// Rolling without slip, longitudinal and lateral, of the wheel `body` (spin `axis` and
-    /// `centre` in body axes, `radius`) on `plane`.
+    /// `centre` in body axes, `radius`) on `plane`. `body` may also name a frame fixed to a
+    /// body: `axis` and `centre` are then in the frame's axes ([`resolve_frame`]).
     pub fn new(
         name: impl Into<String>,
         body: impl Into<String>,
@@ -388,7 +419,12 @@ impl Constraint for RollingContact {
         if self.lateral { 2 } else { 1 }
     }
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
-        self.body = Some(resolve_body(model, &self.body_name)?);
+        let (body, frame) = resolve_frame(model, &self.body_name)?;
+        self.body = Some(body);
+        if let Some(x) = frame {
+            self.centre = x.act_point(&self.centre);
+            self.axis = x.rotation * self.axis;
+        }
         Ok(())
     }
     fn rows(

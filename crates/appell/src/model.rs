@@ -164,6 +164,14 @@ impl Model {
     pub fn frame_id(&self, name: &str) -> Option<FrameId> {
         self.frame_index.get(name).copied()
     }
+    /// The body a named frame moves with, and the frame's pose in that body's frame: a body's
+    /// own name gives the body at the identity; a link merged into its parent by a fixed
+    /// joint, or a user frame, gives the body it is fixed to and its placement there. `None`
+    /// for an unknown name and for a frame fixed to the world (it moves with no body).
+    pub fn body_of_frame(&self, name: &str) -> Option<(BodyId, Transform)> {
+        let frame = self.frame(self.frame_id(name)?);
+        Some((frame.body?, frame.placement))
+    }
     /// Names of the coordinates, in `q` order: a one-coordinate joint's name, or
     /// `joint.suffix` for multi-coordinate joints (see [`JointKind::q_suffixes`]).
     pub fn q_names(&self) -> &[String] {
