@@ -5,7 +5,7 @@
 use appell::dynamics::{
     bias, forward_dynamics, forward_dynamics_crba, gravity, inverse_dynamics, mass_matrix,
 };
-use appell::urdf::{RootJoint, UrdfError, parse_urdf};
+use appell::urdf::{RootJoint, UrdfError, WorldLinkViolation, parse_urdf};
 use appell::{
     DynamicsError, ElementKind, Inertia, InertiaViolation, JointKind, Mat3, Model, ModelBuilder,
     ModelError, PlacementViolation, Transform, Vec3, WORLD, Workspace,
@@ -224,6 +224,81 @@ fn unknown_child_link() {
 }
 
 #[test]
+fn unknown_child_link_leaves_another_root() {
+    // The only joint points at a missing child, so l1 has no parent either: the missing child
+    // is what is wrong, not the second root.
+    let parts = [link("base"), link("l1"), revolute("j1", "base", "ghost")];
+    assert_eq!(
+        model_err(&robot(&parts)),
+        ModelError::UnknownChild {
+            joint: "j1".to_string(),
+            child: "ghost".to_string()
+        }
+    );
+    let text = urdf_err(&robot(&parts)).to_string();
+    assert!(text.contains("'j1'") && text.contains("'ghost'"), "{text}");
+}
+
+/// A `world` link at the root: world -fix-> base -j1-> l1.
+fn world_parts() -> Vec<String> {
+    let mut parts = good_parts();
+    parts.push(r#"<link name="world"/>"#.to_string());
+    parts.push(joint("fix", "fixed", "world", "base", ""));
+    parts
+}
+
+#[test]
+fn world_link_that_is_a_child() {
+    let mut parts = world_parts();
+    parts.push(joint("up", "fixed", "l1", "world", ""));
+    match urdf_err(&robot(&parts)) {
+        UrdfError::WorldLink {
+            reason: WorldLinkViolation::Child { joint },
+        } => assert_eq!(joint, "up"),
+        other => panic!("expected WorldLink Child, got {other:?}"),
+    }
+}
+
+#[test]
+fn world_link_with_a_mass() {
+    let mut parts = world_parts();
+    parts[3] = link_with_inertial("world", "2", "1", "1", "1");
+    let e = urdf_err(&robot(&parts));
+    match &e {
+        UrdfError::WorldLink {
+            reason: WorldLinkViolation::Mass { mass },
+        } => assert_eq!(*mass, 2.0),
+        other => panic!("expected WorldLink Mass, got {other:?}"),
+    }
+    assert_eq!(
+        e.to_string(),
+        "link 'world' stands for the world, but it has mass 2"
+    );
+}
+
+#[test]
+fn world_link_with_a_free_root() {
+    match parse_urdf(&robot(&world_parts()), RootJoint::Free) {
+        Err(UrdfError::WorldLink {
+            reason: WorldLinkViolation::FreeRoot,
+        }) => {}
+        other => panic!("expected WorldLink FreeRoot, got {other:?}"),
+    }
+}
+
+#[test]
+fn world_link_beside_another_root() {
+    let mut parts = world_parts();
+    parts.push(link("stray"));
+    match urdf_err(&robot(&parts)) {
+        UrdfError::MultipleRoots { first, second } => {
+            assert_eq!((first.as_str(), second.as_str()), ("world", "stray"));
+        }
+        other => panic!("expected MultipleRoots, got {other:?}"),
+    }
+}
+
+#[test]
 fn duplicate_link_name() {
     let mut parts = good_parts();
     parts.push(link("l1"));
@@ -356,7 +431,8 @@ fn urdf_inertia_rules() {
         (("NaN", "1", "1", "1"), NonFinite),
         (("1", "NaN", "1", "1"), NonFinite),
         (("1", "1", "inf", "1"), NonFinite),
-        (("0", "1", "1", "1"), MasslessWithInertia),
+        (("0", "1", "1", "3"), TriangleInequality),
+        (("0", "-1", "1", "1"), NotPositiveSemidefinite),
     ];
     for ((m, a, b, c), violation) in cases {
         assert_eq!(
@@ -402,8 +478,8 @@ fn builder_inertia_rules() {
         (Inertia::diagonal(2.0, com, 1.0, f64::NAN, 1.0), NonFinite),
         (Inertia::diagonal(f64::NAN, com, 1.0, 1.0, 1.0), NonFinite),
         (
-            Inertia::diagonal(0.0, com, 1.0, 1.0, 1.0),
-            MasslessWithInertia,
+            Inertia::diagonal(0.0, com, 0.1, 0.2, 0.5),
+            TriangleInequality,
         ),
     ];
     for (inertia, violation) in cases {
