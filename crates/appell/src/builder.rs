@@ -121,7 +121,10 @@ impl ModelBuilder {
     /// Checks: non-empty unique names (bodies and frames share a name space; `world` is
     /// reserved); valid inertias ([`Inertia::validate`]); nonzero finite axes; finite
     /// placements with proper rotations; every body the child of exactly one joint, whose
-    /// parent exists; no cycles. Bodies are ordered depth first from the world, children in
+    /// parent exists; no cycles; every constraint and force element bound to bodies and
+    /// joints that exist and fit (a driven joint, joint coupling or joint spring needs a
+    /// one-degree-of-freedom joint, [`ModelError::NotOneDofJoint`]); every constraint's own
+    /// parameters valid ([`Constraint::validate`], [`ModelError::InvalidConstraint`]). Bodies are ordered depth first from the world, children in
     /// the order their joints were added.
     pub fn build(&self) -> Result<Model, ModelError> {
         if !self.gravity.iter().all(|g| g.is_finite()) {
@@ -378,10 +381,14 @@ impl ModelBuilder {
                     name: c.name().to_string(),
                 });
             }
-            c.bind(&model).map_err(|e| ModelError::UnknownReference {
-                owner: c.name().to_string(),
-                missing: e,
-            })?;
+            c.bind(&model)
+                .map_err(|e| reference_error(&model, c.name(), e))?;
+            c.validate(&model)
+                .map_err(|e| ModelError::InvalidConstraint {
+                    constraint: c.name().to_string(),
+                    parameter: e.parameter,
+                    violation: e.violation,
+                })?;
             model.n_rows += c.dim();
             model.constraints.push(c);
         }
@@ -399,13 +406,39 @@ impl ModelBuilder {
                     name: f.name().to_string(),
                 });
             }
-            f.bind(&model).map_err(|e| ModelError::UnknownReference {
-                owner: f.name().to_string(),
-                missing: e,
-            })?;
+            f.bind(&model)
+                .map_err(|e| reference_error(&model, f.name(), e))?;
             model.forces.push(f);
         }
         Ok(model)
+    }
+}
+
+/// The build error for a failed [`Constraint::bind`] or [`ForceElement::bind`] of `owner`:
+/// a reference to a one-degree-of-freedom joint that exists with another kind becomes
+/// [`ModelError::NotOneDofJoint`], naming that kind; anything else an unknown reference.
+fn reference_error(
+    model: &Model,
+    owner: &str,
+    missing: crate::constraint::UnknownReference,
+) -> ModelError {
+    if missing.kind == ElementKind::OneDofJoint {
+        let kind = match model.joint(&missing.name) {
+            Some(j) => Some(j.kind.name()),
+            None if model.fixed_joints().contains(&missing.name) => Some(JointKind::Fixed.name()),
+            None => None,
+        };
+        if let Some(kind) = kind {
+            return ModelError::NotOneDofJoint {
+                owner: owner.to_string(),
+                joint: missing.name,
+                kind,
+            };
+        }
+    }
+    ModelError::UnknownReference {
+        owner: owner.to_string(),
+        missing,
     }
 }
 

@@ -35,12 +35,123 @@ pub struct UnknownReference {
     pub name: String,
 }
 
+/// What is wrong with a constraint parameter ([`InvalidConstraint`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum ParameterViolation {
+    /// A NaN or infinite entry (or a vector whose length overflows).
+    NonFinite,
+    /// A direction or axis of zero length (at most $10^{-12}$, the bound of joint axes).
+    ZeroVector,
+    /// A length that must be positive (a wheel radius) is zero or negative.
+    NotPositive {
+        /// The value given.
+        value: f64,
+    },
+    /// Coefficients that are all zero, or none at all: the row would be empty.
+    AllZero,
+}
+
+impl std::fmt::Display for ParameterViolation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::NonFinite => f.write_str("is not finite"),
+            Self::ZeroVector => f.write_str("is a zero vector"),
+            Self::NotPositive { value } => write!(f, "must be positive (got {value})"),
+            Self::AllZero => f.write_str("are all zero"),
+        }
+    }
+}
+
+/// A constraint parameter that cannot describe the constraint, found by
+/// [`Constraint::validate`] when the model is built (reported as
+/// [`ModelError::InvalidConstraint`](crate::ModelError::InvalidConstraint)).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{parameter} {violation}")]
+pub struct InvalidConstraint {
+    /// The parameter (`"radius"`, `"axis"`, `"plane normal"`, ...).
+    pub parameter: String,
+    /// What is wrong with it.
+    pub violation: ParameterViolation,
+}
+
+impl InvalidConstraint {
+    /// The parameter `parameter` violates `violation`.
+    pub fn new(parameter: impl Into<String>, violation: ParameterViolation) -> Self {
+        Self {
+            parameter: parameter.into(),
+            violation,
+        }
+    }
+
+    /// Checks that every entry of the vector `v` (the parameter `parameter`) is finite.
+    pub fn check_finite(parameter: &str, v: &Vec3) -> Result<(), Self> {
+        if v.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(Self::new(parameter, ParameterViolation::NonFinite))
+        }
+    }
+
+    /// Checks that `v` (the parameter `parameter`) is a usable direction: finite, with a
+    /// finite length above $10^{-12}$.
+    pub fn check_direction(parameter: &str, v: &Vec3) -> Result<(), Self> {
+        Self::check_finite(parameter, v)?;
+        let n = v.norm();
+        if !n.is_finite() {
+            Err(Self::new(parameter, ParameterViolation::NonFinite))
+        } else if n <= MIN_DIRECTION_NORM {
+            Err(Self::new(parameter, ParameterViolation::ZeroVector))
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// Length at or below which a direction counts as zero (as for joint axes).
+const MIN_DIRECTION_NORM: f64 = 1e-12;
+
+/// `v / |v|` for a usable direction; anything else (zero, tiny, non-finite) is kept as given,
+/// for [`Constraint::validate`] to report. A vector whose computed length is exactly 1 (the
+/// coordinate axes, for one) is returned bit for bit.
+fn unit_or_raw(v: Vec3) -> Vec3 {
+    let n = v.norm();
+    if n.is_finite() && n > MIN_DIRECTION_NORM {
+        v / n
+    } else {
+        v
+    }
+}
+
 /// Resolves a body name.
 pub fn resolve_body(model: &Model, name: &str) -> Result<BodyId, UnknownReference> {
     model.body_id(name).ok_or_else(|| UnknownReference {
         kind: crate::ElementKind::Body,
         name: name.to_string(),
     })
+}
+
+/// Resolves the name of a one-degree-of-freedom (revolute or prismatic) joint. A joint the
+/// model lacks is an unknown [`Joint`](crate::ElementKind::Joint); one that exists with
+/// another number of degrees of freedom (spherical, free, or fixed and merged away) is an
+/// unknown [`OneDofJoint`](crate::ElementKind::OneDofJoint), which
+/// [`ModelBuilder::build`](crate::ModelBuilder::build) reports as
+/// [`ModelError::NotOneDofJoint`](crate::ModelError::NotOneDofJoint).
+pub fn resolve_one_dof_joint<'m>(
+    model: &'m Model,
+    name: &str,
+) -> Result<&'m crate::model::Joint, UnknownReference> {
+    match model.joint(name) {
+        Some(j) if j.nu() == 1 => Ok(j),
+        found => Err(UnknownReference {
+            kind: if found.is_some() || model.fixed_joints().iter().any(|f| f == name) {
+                crate::ElementKind::OneDofJoint
+            } else {
+                crate::ElementKind::Joint
+            },
+            name: name.to_string(),
+        }),
+    }
 }
 
 /// Clones a boxed constraint (implemented for every `Constraint + Clone`).
@@ -73,6 +184,15 @@ pub trait Constraint: ConstraintClone + Debug + Send + Sync {
     fn dim(&self) -> usize;
     /// Resolves body and joint names once the tree is built.
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference>;
+    /// Checks the constraint's own parameters (finite points, nonzero directions, positive
+    /// radii, ...) once it is bound; [`ModelBuilder::build`](crate::ModelBuilder::build)
+    /// calls it after [`bind`](Self::bind) and reports an error as
+    /// [`ModelError::InvalidConstraint`](crate::ModelError::InvalidConstraint). What depends
+    /// on the configuration (a disc lying flat on its plane) cannot be checked here. Default:
+    /// no checks.
+    fn validate(&self, _model: &Model) -> Result<(), InvalidConstraint> {
+        Ok(())
+    }
     /// Writes the rows of $A$ (`a`: $m_c \times n_u$, zero on entry) and $b$ from the
     /// current positions.
     fn rows(
@@ -122,6 +242,10 @@ impl Debug for TimeFunction {
 
 /// A direction in space: fixed in the world, fixed in a body (moving with it), or a body axis
 /// projected on the horizontal plane.
+///
+/// Any nonzero length will do: [`PointVelocity::new`] normalises the vector (a zero or
+/// non-finite one is rejected when the model is built,
+/// [`ModelError::InvalidConstraint`](crate::ModelError::InvalidConstraint)).
 #[derive(Clone, Debug, PartialEq)]
 pub enum Direction {
     /// World axes.
@@ -140,6 +264,12 @@ pub enum Direction {
 /// velocity-product acceleration; $\dot n = \omega \times n$ for a body-fixed direction).
 ///
 /// With $b = 0$ and a body-fixed lateral direction this is a knife edge.
+///
+/// The direction $n$ is normalised on construction, so $b(t)$ is a speed (m/s) whatever the
+/// length of the vector given. Checked when the model is built
+/// ([`Constraint::validate`]): a finite point and a finite, nonzero direction. A
+/// [`Direction::Horizontal`] axis that turns vertical has no horizontal projection; that
+/// depends on the configuration and shows only when the constraint rows are formed.
 #[derive(Clone, Debug)]
 pub struct PointVelocity {
     name: String,
@@ -151,13 +281,19 @@ pub struct PointVelocity {
 }
 
 impl PointVelocity {
-    /// The point `point` (body axes) of `body` has no velocity along `direction`.
+    /// The point `point` (body axes) of `body` has no velocity along `direction`
+    /// (normalised here).
     pub fn new(
         name: impl Into<String>,
         body: impl Into<String>,
         point: Vec3,
         direction: Direction,
     ) -> Self {
+        let direction = match direction {
+            Direction::World(n) => Direction::World(unit_or_raw(n)),
+            Direction::Body(n) => Direction::Body(unit_or_raw(n)),
+            Direction::Horizontal(n) => Direction::Horizontal(unit_or_raw(n)),
+        };
         Self {
             name: name.into(),
             body_name: body.into(),
@@ -186,7 +322,7 @@ impl PointVelocity {
     ) -> Self {
         Self::new(name, body, point, Direction::Horizontal(lateral))
     }
-    /// Prescribes the velocity $b(t)$ instead of zero.
+    /// Prescribes the velocity $b(t)$ (m/s along the unit direction) instead of zero.
     pub fn with_value(mut self, value: TimeFunction) -> Self {
         self.value = Some(value);
         self
@@ -221,6 +357,11 @@ impl Constraint for PointVelocity {
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
         self.body = Some(resolve_body(model, &self.body_name)?);
         Ok(())
+    }
+    fn validate(&self, _model: &Model) -> Result<(), InvalidConstraint> {
+        InvalidConstraint::check_finite("point", &self.point)?;
+        let (Direction::World(n) | Direction::Body(n) | Direction::Horizontal(n)) = &self.direction;
+        InvalidConstraint::check_direction("direction", n)
     }
     fn rows(
         &self,
@@ -258,12 +399,12 @@ impl Constraint for PointVelocity {
     }
 }
 
-/// A plane surface for rolling contacts: a point on it and its upward unit normal.
+/// A plane surface for rolling contacts: a point on it and its upward normal.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Plane {
     /// A point of the plane (world).
     pub point: Vec3,
-    /// Upward normal (world; normalised on construction).
+    /// Upward normal (world; any nonzero length, [`RollingContact::new`] normalises it).
     pub normal: Vec3,
 }
 
@@ -287,6 +428,12 @@ impl Plane {
 ///   e_2 \cdot (v_C + \omega \times r d) = 0 \quad\text{(lateral, optional)}.$$
 /// With $\delta = 0$ both say that the wheel's material point at the contact does not move
 /// tangentially. The normal direction is left to the geometry (holonomic) or to a tyre force.
+///
+/// Checked when the model is built ([`Constraint::validate`]): a finite centre, a finite
+/// positive radius (a negative one would reverse the rolling), a finite nonzero axis, a
+/// finite plane point and a finite nonzero plane normal. A disc lying flat on its plane
+/// ($a \parallel n$) has no contact direction; that depends on the configuration and shows
+/// only when the constraint rows are formed.
 #[derive(Clone, Debug)]
 pub struct RollingContact {
     name: String,
@@ -302,7 +449,8 @@ pub struct RollingContact {
 
 impl RollingContact {
     /// Rolling without slip, longitudinal and lateral, of the wheel `body` (spin `axis` and
-    /// `centre` in body axes, `radius`) on `plane`.
+    /// `centre` in body axes, `radius`) on `plane`. The axis and the plane normal are
+    /// normalised here.
     pub fn new(
         name: impl Into<String>,
         body: impl Into<String>,
@@ -315,12 +463,12 @@ impl RollingContact {
             name: name.into(),
             body_name: body.into(),
             body: None,
-            axis: axis.normalize(),
+            axis: unit_or_raw(axis),
             centre,
             radius,
             plane: Plane {
                 point: plane.point,
-                normal: plane.normal.normalize(),
+                normal: unit_or_raw(plane.normal),
             },
             slip: None,
             lateral: true,
@@ -390,6 +538,24 @@ impl Constraint for RollingContact {
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
         self.body = Some(resolve_body(model, &self.body_name)?);
         Ok(())
+    }
+    fn validate(&self, _model: &Model) -> Result<(), InvalidConstraint> {
+        InvalidConstraint::check_finite("centre", &self.centre)?;
+        if !self.radius.is_finite() {
+            return Err(InvalidConstraint::new(
+                "radius",
+                ParameterViolation::NonFinite,
+            ));
+        }
+        if self.radius <= 0.0 {
+            return Err(InvalidConstraint::new(
+                "radius",
+                ParameterViolation::NotPositive { value: self.radius },
+            ));
+        }
+        InvalidConstraint::check_direction("axis", &self.axis)?;
+        InvalidConstraint::check_finite("plane point", &self.plane.point)?;
+        InvalidConstraint::check_direction("plane normal", &self.plane.normal)
     }
     fn rows(
         &self,
@@ -504,6 +670,9 @@ impl Constraint for DrivenJoint {
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
         self.0.bind(model)
     }
+    fn validate(&self, model: &Model) -> Result<(), InvalidConstraint> {
+        self.0.validate(model)
+    }
     fn rows(
         &self,
         model: &Model,
@@ -522,7 +691,8 @@ impl Constraint for DrivenJoint {
     }
 }
 
-/// A fixed linear coupling of one-degree-of-freedom joint velocities,
+/// A fixed linear coupling of one-degree-of-freedom joint velocities (finite coefficients,
+/// not all zero; checked when the model is built),
 /// $\sum_k c_k u_{j_k} = \dot f(t)$: a gear or belt ratio ($u_a - r\\,u_b = 0$), a mimic joint,
 /// a differential ($u_l + u_r - 2u_c = 0$); $\gamma = \ddot f$. Its row is constant
 /// ([`Constraint::constant_rows`]), so it is eliminated once per partition.
@@ -565,14 +735,23 @@ impl Constraint for JointCoupling {
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
         self.columns.clear();
         for (joint, c) in &self.joints {
-            let j = model
-                .joint(joint)
-                .filter(|j| j.nu() == 1)
-                .ok_or_else(|| UnknownReference {
-                    kind: crate::ElementKind::Joint,
-                    name: joint.clone(),
-                })?;
+            let j = resolve_one_dof_joint(model, joint)?;
             self.columns.push((j.u_index, *c));
+        }
+        Ok(())
+    }
+    fn validate(&self, _model: &Model) -> Result<(), InvalidConstraint> {
+        if let Some((joint, _)) = self.joints.iter().find(|(_, c)| !c.is_finite()) {
+            return Err(InvalidConstraint::new(
+                format!("coefficient of joint '{joint}'"),
+                ParameterViolation::NonFinite,
+            ));
+        }
+        if self.joints.iter().all(|&(_, c)| c == 0.0) {
+            return Err(InvalidConstraint::new(
+                "coefficients",
+                ParameterViolation::AllZero,
+            ));
         }
         Ok(())
     }

@@ -47,6 +47,11 @@ pub enum ElementKind {
     Constraint,
     /// A force element.
     ForceElement,
+    /// A one-degree-of-freedom (revolute or prismatic) joint, as a driven joint, a joint
+    /// coupling or a joint spring needs: the kind of an
+    /// [`UnknownReference`](crate::constraint::UnknownReference) to a joint that exists with
+    /// another number of degrees of freedom.
+    OneDofJoint,
 }
 
 impl std::fmt::Display for ElementKind {
@@ -57,6 +62,7 @@ impl std::fmt::Display for ElementKind {
             Self::Frame => "frame",
             Self::Constraint => "constraint",
             Self::ForceElement => "force element",
+            Self::OneDofJoint => "one-degree-of-freedom joint",
         })
     }
 }
@@ -151,6 +157,30 @@ pub enum ModelError {
         owner: String,
         /// What it refers to.
         missing: crate::constraint::UnknownReference,
+    },
+    /// A constraint or force element needs a one-degree-of-freedom joint, and the joint it
+    /// names exists but is of another kind (spherical, free, or fixed and merged away).
+    #[error("'{owner}' needs a one-degree-of-freedom joint, but '{joint}' is a {kind} joint")]
+    NotOneDofJoint {
+        /// The constraint or force element.
+        owner: String,
+        /// The joint it names.
+        joint: String,
+        /// The joint's kind ([`JointKind::name`](crate::JointKind::name): `"spherical"`,
+        /// `"free"`, `"fixed"`).
+        kind: &'static str,
+    },
+    /// A constraint's parameter cannot describe it, as
+    /// [`Constraint::validate`](crate::Constraint::validate) found: a zero or non-finite
+    /// direction, a non-positive radius, a non-finite point, ...
+    #[error("constraint '{constraint}': {parameter} {violation}")]
+    InvalidConstraint {
+        /// The constraint.
+        constraint: String,
+        /// The parameter (`"radius"`, `"axis"`, `"plane normal"`, ...).
+        parameter: String,
+        /// What is wrong with it.
+        violation: crate::constraint::ParameterViolation,
     },
     /// More constraint rows than velocities.
     #[error("{rows} constraint rows but only {velocities} velocities")]

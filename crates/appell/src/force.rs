@@ -100,14 +100,7 @@ impl ForceElement for JointSpringDamper {
         &self.name
     }
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
-        let missing = || UnknownReference {
-            kind: crate::ElementKind::Joint,
-            name: self.joint.clone(),
-        };
-        let j = model.joint(&self.joint).ok_or_else(missing)?;
-        if j.nu() != 1 {
-            return Err(missing());
-        }
+        let j = crate::constraint::resolve_one_dof_joint(model, &self.joint)?;
         self.index = Some((j.q_index, j.u_index));
         Ok(())
     }

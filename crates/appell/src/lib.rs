@@ -171,8 +171,8 @@ pub mod workspace;
 
 pub use builder::{ModelBuilder, WORLD};
 pub use constraint::{
-    Constraint, Direction, DrivenJoint, JointCoupling, Plane, PointVelocity, RollingContact,
-    TimeFunction,
+    Constraint, Direction, DrivenJoint, InvalidConstraint, JointCoupling, ParameterViolation,
+    Plane, PointVelocity, RollingContact, TimeFunction,
 };
 pub use error::{DynamicsError, ElementKind, InertiaViolation, ModelError, PlacementViolation};
 pub use force::{ForceElement, ForceFault, JointSpringDamper};

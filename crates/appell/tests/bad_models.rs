@@ -1,14 +1,19 @@
 //! Bad input gives a typed error — the exact enum variant with its payload — and never a
 //! panic or a NaN: malformed or unsupported URDF, invalid inertias, broken topology, bad
-//! axes and placements, and wrong or non-finite inputs to the dynamics functions.
+//! axes and placements, bad constraint parameters, and wrong or non-finite inputs to the
+//! dynamics functions.
 
+use appell::constraint::UnknownReference;
 use appell::dynamics::{
     bias, forward_dynamics, forward_dynamics_crba, gravity, inverse_dynamics, mass_matrix,
 };
+use appell::reduced::{choose_partition, velocities_from_pseudo};
 use appell::urdf::{RootJoint, UrdfError, parse_urdf};
 use appell::{
-    DynamicsError, ElementKind, Inertia, InertiaViolation, JointKind, Mat3, Model, ModelBuilder,
-    ModelError, PlacementViolation, Transform, Vec3, WORLD, Workspace,
+    Constraint, Direction, DrivenJoint, DynamicsError, ElementKind, Inertia, InertiaViolation,
+    JointCoupling, JointKind, JointSpringDamper, Mat3, Model, ModelBuilder, ModelError,
+    ParameterViolation, PlacementViolation, Plane, PointVelocity, RollingContact, TimeFunction,
+    Transform, Vec3, WORLD, Workspace,
 };
 
 // ---------------------------------------------------------------- URDF helpers
@@ -799,5 +804,300 @@ fn massless_leaf_is_singular() {
     assert_eq!(
         forward_dynamics_crba(&m, &mut ws, &z, &z, &z).unwrap_err(),
         DynamicsError::MassMatrixNotPositiveDefinite
+    );
+}
+
+// ---------------------------------------------------------------- constraint parameters
+
+/// The x/y/θ Chaplygin sleigh of the crate docs, without its knife edge, and a disc on a
+/// free joint for rolling contacts.
+fn sleigh_builder() -> ModelBuilder {
+    let mut b = ModelBuilder::new();
+    b.body("x", Inertia::zero()).body("y", Inertia::zero());
+    b.body(
+        "sleigh",
+        Inertia::diagonal(1.5, Vec3::zeros(), 0.2, 0.2, 0.2),
+    );
+    b.body("disc", Inertia::diagonal(1.0, Vec3::zeros(), 0.1, 0.2, 0.1));
+    b.joint(
+        "x",
+        JointKind::Prismatic { axis: Vec3::x() },
+        WORLD,
+        "x",
+        Transform::identity(),
+    );
+    b.joint(
+        "y",
+        JointKind::Prismatic { axis: Vec3::y() },
+        "x",
+        "y",
+        Transform::identity(),
+    );
+    b.joint(
+        "theta",
+        JointKind::Revolute { axis: Vec3::z() },
+        "y",
+        "sleigh",
+        Transform::identity(),
+    );
+    b.joint(
+        "float",
+        JointKind::Free,
+        WORLD,
+        "disc",
+        Transform::from_translation(Vec3::new(0.0, 0.0, 0.3)),
+    );
+    b
+}
+
+fn constraint_err(c: impl Constraint + 'static) -> ModelError {
+    let mut b = sleigh_builder();
+    b.constraint(c);
+    match b.build() {
+        Ok(m) => panic!("expected an error, got a model with nv = {}", m.nv()),
+        Err(e) => e,
+    }
+}
+
+fn invalid(constraint: &str, parameter: &str, violation: ParameterViolation) -> ModelError {
+    ModelError::InvalidConstraint {
+        constraint: constraint.to_string(),
+        parameter: parameter.to_string(),
+        violation,
+    }
+}
+
+/// A prescribed point velocity is a speed along the unit direction, whatever the length of
+/// the vector given; unit vectors are kept bit for bit.
+#[test]
+fn point_velocity_direction_is_normalised() {
+    for (n, name) in [(Vec3::y() * 2.0, "long"), (Vec3::y() * 1e-3, "short")] {
+        let mut b = sleigh_builder();
+        b.constraint(
+            PointVelocity::knife_edge(name, "sleigh", Vec3::zeros(), n)
+                .with_value(TimeFunction::constant(1.0)),
+        );
+        b.constraint(
+            PointVelocity::new(
+                format!("{name}_world"),
+                "sleigh",
+                Vec3::zeros(),
+                Direction::World(Vec3::x() * 3.0),
+            )
+            .with_value(TimeFunction::constant(0.5)),
+        );
+        let m = b.build().unwrap();
+        let mut ws = Workspace::new(&m);
+        let q = vec![0.0; m.nq()];
+        choose_partition(&m, &mut ws, 0.0, &q).unwrap();
+        let v = vec![0.0; m.nv()];
+        velocities_from_pseudo(&m, &mut ws, 0.0, &q, &v).unwrap();
+        let u = ws.u_full();
+        assert!((u[1] - 1.0).abs() < 1e-14, "{name}: ẏ = {}", u[1]);
+        assert!((u[0] - 0.5).abs() < 1e-14, "{name}: ẋ = {}", u[0]);
+    }
+    let unit = Vec3::new(0.0, 1.0, 0.0);
+    let c = PointVelocity::knife_edge("k", "sleigh", Vec3::zeros(), unit);
+    assert!(format!("{c:?}").contains(&format!("{:?}", Direction::Body(unit))));
+}
+
+#[test]
+fn point_velocity_parameters_are_checked_at_build_time() {
+    let nan = Vec3::new(f64::NAN, 0.0, 0.0);
+    assert_eq!(
+        constraint_err(PointVelocity::knife_edge("k", "sleigh", nan, Vec3::y())),
+        invalid("k", "point", ParameterViolation::NonFinite)
+    );
+    for (dir, violation) in [
+        (
+            Direction::Body(Vec3::zeros()),
+            ParameterViolation::ZeroVector,
+        ),
+        (
+            Direction::World(Vec3::x() * 1e-13),
+            ParameterViolation::ZeroVector,
+        ),
+        (
+            Direction::Horizontal(Vec3::zeros()),
+            ParameterViolation::ZeroVector,
+        ),
+        (Direction::World(nan), ParameterViolation::NonFinite),
+        (
+            Direction::Body(Vec3::new(1e200, 1e200, 0.0)),
+            ParameterViolation::NonFinite,
+        ),
+    ] {
+        let e = constraint_err(PointVelocity::new(
+            "k",
+            "sleigh",
+            Vec3::zeros(),
+            dir.clone(),
+        ));
+        assert_eq!(e, invalid("k", "direction", violation), "{dir:?}");
+    }
+    assert_eq!(
+        invalid("k", "direction", ParameterViolation::ZeroVector).to_string(),
+        "constraint 'k': direction is a zero vector"
+    );
+}
+
+#[test]
+fn rolling_contact_parameters_are_checked_at_build_time() {
+    let roll = |centre, axis, radius, plane| {
+        constraint_err(RollingContact::new(
+            "roll", "disc", centre, axis, radius, plane,
+        ))
+    };
+    let flat = Plane::horizontal(0.0);
+    let (o, y) = (Vec3::zeros(), Vec3::y());
+    let nan = Vec3::new(0.0, f64::NAN, 0.0);
+    let e = roll(o, y, -0.3, flat);
+    assert_eq!(
+        e,
+        invalid(
+            "roll",
+            "radius",
+            ParameterViolation::NotPositive { value: -0.3 }
+        )
+    );
+    assert_eq!(
+        e.to_string(),
+        "constraint 'roll': radius must be positive (got -0.3)"
+    );
+    assert_eq!(
+        roll(o, y, 0.0, flat),
+        invalid(
+            "roll",
+            "radius",
+            ParameterViolation::NotPositive { value: 0.0 }
+        )
+    );
+    for r in [f64::NAN, f64::INFINITY] {
+        assert_eq!(
+            roll(o, y, r, flat),
+            invalid("roll", "radius", ParameterViolation::NonFinite)
+        );
+    }
+    assert_eq!(
+        roll(nan, y, 0.3, flat),
+        invalid("roll", "centre", ParameterViolation::NonFinite)
+    );
+    assert_eq!(
+        roll(o, Vec3::zeros(), 0.3, flat),
+        invalid("roll", "axis", ParameterViolation::ZeroVector)
+    );
+    assert_eq!(
+        roll(o, nan, 0.3, flat),
+        invalid("roll", "axis", ParameterViolation::NonFinite)
+    );
+    let no_normal = Plane {
+        point: o,
+        normal: Vec3::zeros(),
+    };
+    assert_eq!(
+        roll(o, y, 0.3, no_normal),
+        invalid("roll", "plane normal", ParameterViolation::ZeroVector)
+    );
+    let bad_point = Plane {
+        point: nan,
+        normal: Vec3::z(),
+    };
+    assert_eq!(
+        roll(o, y, 0.3, bad_point),
+        invalid("roll", "plane point", ParameterViolation::NonFinite)
+    );
+    // A plane normal of any nonzero length is normalised.
+    let mut b = sleigh_builder();
+    let long = Plane {
+        point: o,
+        normal: Vec3::z() * 2.0,
+    };
+    b.constraint(RollingContact::new("roll", "disc", o, y, 0.3, long));
+    assert!(b.build().is_ok());
+}
+
+#[test]
+fn joint_coupling_coefficients_are_checked_at_build_time() {
+    assert_eq!(
+        constraint_err(JointCoupling::new(
+            "gear",
+            [("x", 1.0), ("theta", f64::NAN)]
+        )),
+        invalid(
+            "gear",
+            "coefficient of joint 'theta'",
+            ParameterViolation::NonFinite
+        )
+    );
+    assert_eq!(
+        constraint_err(JointCoupling::new("gear", [("x", 0.0), ("theta", 0.0)])),
+        invalid("gear", "coefficients", ParameterViolation::AllZero)
+    );
+    assert_eq!(
+        constraint_err(JointCoupling::new("gear", Vec::<(String, f64)>::new())),
+        invalid("gear", "coefficients", ParameterViolation::AllZero)
+    );
+}
+
+/// A driven joint, a joint coupling and a joint spring on a joint that exists but is not a
+/// one-degree-of-freedom joint say so; a joint that does not exist stays unknown.
+#[test]
+fn one_dof_elements_on_other_joints() {
+    let not_one_dof = |owner: &str, joint: &str, kind: &'static str| ModelError::NotOneDofJoint {
+        owner: owner.to_string(),
+        joint: joint.to_string(),
+        kind,
+    };
+    let with_mount = || {
+        let mut b = sleigh_builder();
+        b.body("blade", Inertia::point(0.1, Vec3::zeros()));
+        b.joint(
+            "mount",
+            JointKind::Fixed,
+            "sleigh",
+            "blade",
+            Transform::from_translation(Vec3::new(-0.3, 0.0, 0.0)),
+        );
+        b
+    };
+    let e = constraint_err(DrivenJoint::new("d", "float", TimeFunction::constant(0.0)));
+    assert_eq!(e, not_one_dof("d", "float", "free"));
+    assert_eq!(
+        e.to_string(),
+        "'d' needs a one-degree-of-freedom joint, but 'float' is a free joint"
+    );
+    let mut b = with_mount();
+    b.constraint(JointCoupling::new("c", [("x", 1.0), ("mount", 1.0)]));
+    assert_eq!(b.build().unwrap_err(), not_one_dof("c", "mount", "fixed"));
+    let mut b = with_mount();
+    b.force(JointSpringDamper::new("spring", "float", 1.0, 0.1, 0.0));
+    assert_eq!(
+        b.build().unwrap_err(),
+        not_one_dof("spring", "float", "free")
+    );
+    // Spherical, and an unknown joint.
+    let mut b = ModelBuilder::new();
+    b.body("bob", Inertia::point(1.0, Vec3::new(0.0, 0.0, -1.0)));
+    b.joint(
+        "ball",
+        JointKind::Spherical,
+        WORLD,
+        "bob",
+        Transform::identity(),
+    );
+    b.force(JointSpringDamper::new("spring", "ball", 1.0, 0.1, 0.0));
+    assert_eq!(
+        b.build().unwrap_err(),
+        not_one_dof("spring", "ball", "spherical")
+    );
+    assert_eq!(
+        constraint_err(DrivenJoint::new("d", "ghost", TimeFunction::constant(0.0))),
+        ModelError::UnknownReference {
+            owner: "d".to_string(),
+            missing: UnknownReference {
+                kind: ElementKind::Joint,
+                name: "ghost".to_string()
+            }
+        }
     );
 }
