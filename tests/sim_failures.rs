@@ -257,6 +257,60 @@ fn too_many_steps() {
     check_rows_up_to(&rows, err.time().unwrap());
 }
 
+/// Settings no method can use are refused before the run, named, whatever the method:
+/// `max_steps(0)` and a relative tolerance below round-off are invalid, and `Rk4` without
+/// its fixed step says that the step is missing.
+#[test]
+fn unusable_settings_are_refused_before_the_run() {
+    let model = double_pendulum(None);
+    let run = |method: Method, settings: Settings| {
+        let opts = SimOptions {
+            method,
+            settings,
+            ..options()
+        };
+        let mut calls = 0;
+        let mut obs = |_: &Model, _: &Workspace, _: f64, _: &[f64], _: &[f64], _: &[f64]| {
+            calls += 1;
+            ControlFlow::Continue(())
+        };
+        let err = simulate(&model, &swinging(), 1.0, &opts, &mut obs).unwrap_err();
+        assert_eq!(calls, 0, "{method:?}: the observer ran");
+        err
+    };
+    for method in [
+        Method::Dopri5,
+        Method::Dop853,
+        Method::Radau5,
+        Method::Rk4,
+        Method::Auto,
+    ] {
+        let base = Settings::default().initial_step(1e-3);
+        match run(method, base.clone().max_steps(0)) {
+            IntegrateError::InvalidSetting { name, value } => {
+                assert_eq!((name, value), ("max_steps", 0.0), "{method:?}")
+            }
+            other => panic!("{method:?}: expected InvalidSetting, got {other:?}"),
+        }
+        match run(method, base.rtol(1e-20).atol(1e-23)) {
+            IntegrateError::InvalidSetting { name, value } => {
+                assert_eq!((name, value), ("rtol", 1e-20), "{method:?}")
+            }
+            other => panic!("{method:?}: expected InvalidSetting, got {other:?}"),
+        }
+    }
+    let err = run(Method::Rk4, Settings::default());
+    assert!(
+        matches!(
+            err,
+            IntegrateError::MissingSetting {
+                name: "initial_step"
+            }
+        ),
+        "{err:?}"
+    );
+}
+
 /// A free body with an attitude servo pulling its pitch to π/2 (critically damped):
 /// pitch → π/2 exponentially, and the Cardan rates become undefined in finite time.
 #[derive(Clone, Debug)]

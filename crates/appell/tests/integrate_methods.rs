@@ -4,9 +4,11 @@
 mod integrate_common;
 
 use appell::integrate::{
-    Dop853, Dopri5, IntegrateError, NonFiniteKind, OdeSystem, Radau5, Rk4, Settings, Stepper,
+    Dop853, Dopri5, IntegrateError, MIN_RTOL, NonFiniteKind, OdeSystem, Radau5, Rk4, Settings,
+    Stepper,
 };
 use integrate_common::*;
+use std::convert::Infallible;
 
 /// Integrates to `t_end` step by step, returning the final state.
 fn solve<St: Stepper, S: OdeSystem>(st: &mut St, sys: &mut S, y0: &[f64], t_end: f64) -> Vec<f64>
@@ -412,6 +414,66 @@ fn bad_inputs_are_errors() {
             ..
         })
     ));
+}
+
+/// The settings every constructor refuses, named: a relative tolerance below
+/// [`MIN_RTOL`] (but 0 is pure absolute control), no step allowed, and for [`Rk4`] the same
+/// tolerance rules as for the adaptive methods and a missing step that says so.
+#[test]
+fn unusable_settings_are_refused_alike() {
+    fn invalid(r: Result<(), IntegrateError<Infallible>>) -> (&'static str, f64) {
+        match r {
+            Err(IntegrateError::InvalidSetting { name, value }) => (name, value),
+            other => panic!("expected InvalidSetting, got {other:?}"),
+        }
+    }
+    let fixed = || Settings::default().initial_step(1e-2);
+    let build = |s: Settings| -> [Result<(), IntegrateError<Infallible>>; 4] {
+        [
+            Dopri5::new(2, s.clone()).map(drop),
+            Dop853::new(2, s.clone()).map(drop),
+            Radau5::new(2, s.clone()).map(drop),
+            Rk4::new(2, s).map(drop),
+        ]
+    };
+    for r in build(fixed().rtol(1e-20).atol(1e-23)) {
+        assert_eq!(invalid(r), ("rtol", 1e-20));
+    }
+    for r in build(fixed().rtol(vec![1e-6, MIN_RTOL / 2.0])) {
+        assert_eq!(invalid(r), ("rtol", MIN_RTOL / 2.0));
+    }
+    for r in build(fixed().max_steps(0)) {
+        assert_eq!(invalid(r), ("max_steps", 0.0));
+    }
+    for r in build(fixed().rtol(MIN_RTOL).atol(1e-20)) {
+        assert!(r.is_ok(), "{r:?}");
+    }
+    for r in build(fixed().rtol(0.0).atol(1e-8)) {
+        assert!(r.is_ok(), "{r:?}");
+    }
+    // Rk4 validates the tolerances it does not use.
+    assert_eq!(
+        invalid(Rk4::new(2, fixed().rtol(-1.0)).map(drop)),
+        ("rtol", -1.0)
+    );
+    let (name, value) = invalid(Rk4::new(2, fixed().atol(f64::NAN)).map(drop));
+    assert!(name == "atol" && value.is_nan());
+    assert!(matches!(
+        Rk4::new(2, fixed().rtol(vec![1e-6; 5])),
+        Err(IntegrateError::DimensionMismatch {
+            what: "rtol",
+            expected: 2,
+            found: 5
+        })
+    ));
+    let missing = Rk4::new(2, Settings::default()).unwrap_err();
+    assert!(matches!(
+        missing,
+        IntegrateError::MissingSetting {
+            name: "initial_step"
+        }
+    ));
+    assert_eq!(missing.to_string(), "missing setting initial_step");
 }
 
 #[test]

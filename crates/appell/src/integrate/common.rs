@@ -43,6 +43,14 @@ impl Tols {
     pub fn new(s: &Settings, n: usize) -> Result<Self, IntegrateError<Infallible>> {
         let rtol = expand(&s.rtol, n, "rtol")?;
         let atol = expand(&s.atol, n, "atol")?;
+        // Below 10 uround no step meets the tolerance in floating point (Hairer's codes stop
+        // with "tolerances are too small"); 0 is pure absolute control.
+        if let Some(&r) = rtol.iter().find(|&&r| r > 0.0 && r < super::MIN_RTOL) {
+            return Err(IntegrateError::InvalidSetting {
+                name: "rtol",
+                value: r,
+            });
+        }
         if let Some(i) = (0..n).find(|&i| rtol[i] == 0.0 && atol[i] == 0.0) {
             return Err(IntegrateError::InvalidSetting {
                 name: "atol",
@@ -73,6 +81,12 @@ pub(crate) fn check_settings(s: &Settings) -> Result<(), IntegrateError<Infallib
         return Err(IntegrateError::InvalidSetting {
             name: "initial_step",
             value: h,
+        });
+    }
+    if s.max_steps == 0 {
+        return Err(IntegrateError::InvalidSetting {
+            name: "max_steps",
+            value: 0.0,
         });
     }
     if s.stiff_detection == Some(0) {

@@ -112,14 +112,21 @@ pub enum IntegrateError<E: std::error::Error + 'static> {
         /// Actual length.
         found: usize,
     },
-    /// A setting or argument is out of range (non-positive tolerance, non-finite time,
-    /// missing fixed step, ...).
+    /// A setting or argument is out of range (a negative tolerance, a relative tolerance
+    /// below [`MIN_RTOL`](super::MIN_RTOL), a non-finite time, no step allowed, ...).
     #[error("invalid value for {name}: {value}")]
     InvalidSetting {
         /// Name of the setting or argument.
         name: &'static str,
         /// The rejected value.
         value: f64,
+    },
+    /// A setting the method needs was not given (the fixed step of [`Rk4`](super::Rk4),
+    /// [`Settings::initial_step`](super::Settings::initial_step)).
+    #[error("missing setting {name}")]
+    MissingSetting {
+        /// Name of the setting.
+        name: &'static str,
     },
     /// [`Stepper::step`](super::Stepper::step) was called before
     /// [`Stepper::init`](super::Stepper::init).
@@ -218,6 +225,7 @@ impl<E: std::error::Error + 'static> IntegrateError<E> {
             IntegrateError::InvalidSetting { name, value } => {
                 IntegrateError::InvalidSetting { name, value }
             }
+            IntegrateError::MissingSetting { name } => IntegrateError::MissingSetting { name },
             IntegrateError::NotInitialized => IntegrateError::NotInitialized,
         }
     }

@@ -146,13 +146,28 @@ impl From<Vec<f64>> for Tolerance {
     }
 }
 
+/// Smallest nonzero relative tolerance a stepper accepts, $10\,u$ with the unit round-off
+/// $u$ = `f64::EPSILON` (about $2.2\cdot10^{-15}$): a tighter one cannot be met in floating
+/// point, and the methods would either grind at round-off level or run out of steps.
+/// Hairer's codes refuse such tolerances too ("tolerances are too small"); a stepper's
+/// constructor returns [`IntegrateError::InvalidSetting`] for `rtol`. A relative tolerance of
+/// exactly 0 (pure absolute error control, with a positive `atol`) is allowed.
+pub const MIN_RTOL: f64 = 10.0 * f64::EPSILON;
+
 /// Integrator settings. Construct with [`Settings::default`] and the builder methods.
 ///
-/// For the fixed-step [`Rk4`], `initial_step` is the step size (required) and the
-/// tolerances are ignored.
+/// Every stepper's constructor validates all of them and returns
+/// [`IntegrateError::InvalidSetting`] naming the first one out of range: tolerances
+/// non-negative and finite, `rtol` 0 or at least [`MIN_RTOL`], `rtol` and `atol` not both
+/// zero for a component, per-component vectors of the system's length
+/// ([`IntegrateError::DimensionMismatch`]), step sizes positive, `max_steps` at least 1,
+/// `safety` in $(0, 1]$, `stiff_detection` not `Some(0)`.
+///
+/// For the fixed-step [`Rk4`], `initial_step` is the step size (required,
+/// [`IntegrateError::MissingSetting`]); its tolerances are validated but not used.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
-    /// Relative tolerance $\mathrm{rtol}$ (default $10^{-6}$).
+    /// Relative tolerance $\mathrm{rtol}$ (default $10^{-6}$; 0 or at least [`MIN_RTOL`]).
     pub rtol: Tolerance,
     /// Absolute tolerance $\mathrm{atol}$ (default $10^{-9}$).
     pub atol: Tolerance,
@@ -161,7 +176,7 @@ pub struct Settings {
     /// Largest step size magnitude (default: unbounded).
     pub max_step: f64,
     /// Maximum number of attempted steps (accepted and rejected) per
-    /// [`Stepper::init`] (default 100 000).
+    /// [`Stepper::init`] (default 100 000; at least 1).
     pub max_steps: usize,
     /// Safety factor of the step-size controller (default 0.9).
     pub safety: f64,

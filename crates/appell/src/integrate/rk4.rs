@@ -1,7 +1,7 @@
 //! Classical fixed-step Runge–Kutta method of order 4.
 #![allow(clippy::needless_range_loop)]
 
-use super::common::{EvalFail, check_bound, check_settings, check_state, eval};
+use super::common::{EvalFail, Tols, check_bound, check_settings, check_state, eval};
 use super::{IntegrateError, NonFiniteKind, OdeSystem, Settings, Stats, Stepper};
 use std::convert::Infallible;
 
@@ -36,13 +36,19 @@ pub struct Rk4 {
 
 impl Rk4 {
     /// Builds a stepper; `settings.initial_step` is the fixed step size.
+    ///
+    /// # Errors
+    /// [`IntegrateError::MissingSetting`] without `settings.initial_step`;
+    /// [`IntegrateError::InvalidSetting`] for any setting out of range, the tolerances
+    /// included: they are validated as for the adaptive methods, though a fixed step does
+    /// not use them, so that a setting refused by one method is refused by all.
     pub fn new(dim: usize, settings: Settings) -> Result<Self, IntegrateError<Infallible>> {
         check_settings(&settings)?;
+        Tols::new(&settings, dim)?;
         let h = settings
             .initial_step
-            .ok_or(IntegrateError::InvalidSetting {
+            .ok_or(IntegrateError::MissingSetting {
                 name: "initial_step",
-                value: f64::NAN,
             })?
             .min(settings.max_step);
         let z = || vec![0.0; dim];
