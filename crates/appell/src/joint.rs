@@ -85,7 +85,13 @@ impl JointKind {
         }
     }
 
-    /// Pose of the child frame in the joint frame at coordinates `q` (length [`nq`](Self::nq)).
+    /// Pose of the child frame in the joint frame at coordinates `q` (length [`nq`](Self::nq);
+    /// entries beyond it are ignored).
+    ///
+    /// # Panics
+    /// If `q` is shorter than [`nq`](Self::nq). This is the kernel of the positions pass, so
+    /// the length is the caller's to guarantee; [`Model`](crate::Model)'s functions check it
+    /// and return [`DynamicsError::Dimension`](crate::DynamicsError::Dimension).
     #[inline]
     pub fn transform(&self, q: &[f64]) -> Transform {
         match self {
@@ -143,6 +149,12 @@ impl JointKind {
     ///   \dot\beta = \cos\alpha\\,\omega_y - \sin\alpha\\,\omega_z,\quad
     ///   \dot\gamma = (\sin\alpha\\,\omega_y + \cos\alpha\\,\omega_z)/\cos\beta.$$
     /// Returns `Err(pitch)` when $|\cos\beta| <$ [`CARDAN_COS_MIN`].
+    ///
+    /// # Panics
+    /// If `q` or `qdot` is shorter than [`nq`](Self::nq) or `u` shorter than
+    /// [`nu`](Self::nu). [`Model::q_dot`](crate::Model::q_dot) checks the lengths for the
+    /// whole model and returns [`DynamicsError::Dimension`](crate::DynamicsError::Dimension)
+    /// instead.
     #[inline]
     pub fn q_dot(&self, q: &[f64], u: &[f64], qdot: &mut [f64]) -> Result<(), f64> {
         self.q_dot_with(q, u, qdot, |_, x| {

@@ -7,7 +7,7 @@ use appell::constraint::UnknownReference;
 use appell::dynamics::{
     bias, forward_dynamics, forward_dynamics_crba, gravity, inverse_dynamics, mass_matrix,
 };
-use appell::reduced::{choose_partition, velocities_from_pseudo};
+use appell::reduced::{choose_partition, pseudo_from_velocities, velocities_from_pseudo};
 use appell::urdf::{RootJoint, UrdfError, parse_urdf};
 use appell::{
     Constraint, Direction, DrivenJoint, DynamicsError, ElementKind, Inertia, InertiaViolation,
@@ -1100,4 +1100,25 @@ fn one_dof_elements_on_other_joints() {
             }
         }
     );
+}
+
+/// `pseudo_from_velocities` cannot return an error (its callers are set-up code that has the
+/// lengths right), but a wrong length panics naming the vectors, not with an index.
+#[test]
+#[should_panic(
+    expected = "pseudo_from_velocities: u has length 1 (expected nu = 9), v has length 2"
+)]
+fn pseudo_from_velocities_names_wrong_lengths() {
+    let mut b = sleigh_builder();
+    b.constraint(PointVelocity::knife_edge(
+        "k",
+        "sleigh",
+        Vec3::zeros(),
+        Vec3::y(),
+    ));
+    let m = b.build().unwrap();
+    let mut ws = Workspace::new(&m);
+    choose_partition(&m, &mut ws, 0.0, &vec![0.0; m.nq()]).unwrap();
+    let mut v = [0.0; 2];
+    pseudo_from_velocities(&ws, &[0.0], &mut v);
 }

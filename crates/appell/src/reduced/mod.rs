@@ -451,7 +451,20 @@ pub fn switch_partition(
 
 /// Pseudo-velocities for given joint velocities $u$ under the current partition: the
 /// independent components (the dependent ones are implied by the constraints).
+///
+/// # Panics
+/// If `v`'s length is not the number of independent velocities $n_v$ of the workspace's
+/// model, or `u`'s not its number of joint velocities $n_u$ (a workspace of another model, or
+/// the wrong vectors): the message names the vector and both lengths.
 pub fn pseudo_from_velocities(ws: &Workspace, u: &[f64], v: &mut [f64]) {
+    let (nu, nv) = (ws.red.u.len(), ws.red.indep.len());
+    assert!(
+        u.len() == nu && v.len() == nv,
+        "pseudo_from_velocities: u has length {} (expected nu = {nu}), v has length {} \
+         (expected nv = {nv})",
+        u.len(),
+        v.len()
+    );
     for (j, &col) in ws.red.indep.iter().enumerate() {
         v[j] = u[col];
     }

@@ -202,6 +202,13 @@ impl Tyre {
     }
 
     /// Contact geometry and forces on the current kinematics (positions and velocities).
+    ///
+    /// # Panics
+    /// If the tyre is not bound to a model: a tyre made with [`Tyre::new`] is bound only in
+    /// the copy that [`ModelBuilder::build`](appell::ModelBuilder::build) keeps, so read the
+    /// states through the tyres the model holds (`Assembly::tyres`), not through the value
+    /// passed to the builder. Also if `ws` is not a workspace of that model or `u` is shorter
+    /// than its joint velocities.
     pub fn state(&self, ws: &Workspace, u: &[f64]) -> TyreState {
         self.evaluate(ws, u).0
     }
@@ -211,7 +218,9 @@ impl Tyre {
     /// is read once.
     #[inline(always)]
     fn evaluate(&self, ws: &Workspace, u: &[f64]) -> (TyreState, Vec3, f64) {
-        let body = self.wheel_id.expect("bound");
+        let body = self.wheel_id.expect(
+            "Tyre used before it was bound to a model (ModelBuilder::build binds its copy)",
+        );
         let p = &self.params;
         let pose = ws.pose(body);
         let c = pose.translation;
