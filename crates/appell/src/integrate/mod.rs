@@ -146,7 +146,7 @@ impl From<Vec<f64>> for Tolerance {
     }
 }
 
-/// Smallest nonzero relative tolerance a stepper accepts, $10\,u$ with the unit round-off
+/// Smallest nonzero relative tolerance a stepper accepts, $10\\,u$ with the unit round-off
 /// $u$ = `f64::EPSILON` (about $2.2\cdot10^{-15}$): a tighter one cannot be met in floating
 /// point, and the methods would either grind at round-off level or run out of steps.
 /// Hairer's codes refuse such tolerances too ("tolerances are too small"); a stepper's
