@@ -641,7 +641,9 @@ impl Constraint for RollingContact {
 
 /// A driven (rheonomic) one-degree-of-freedom joint: $u_j = \dot f(t)$, so that
 /// $q_j = f(t)$ when started at $q_j(0) = f(0)$; $\gamma = \ddot f$. The one-joint case of
-/// [`JointCoupling`] (coefficient 1), which it is built on.
+/// [`JointCoupling`] (coefficient 1), which it is built on. On a joint that exists but is
+/// spherical, free or fixed, building the model fails with
+/// [`ModelError::NotOneDofJoint`](crate::ModelError::NotOneDofJoint).
 #[derive(Clone, Debug)]
 pub struct DrivenJoint(JointCoupling);
 

@@ -65,6 +65,9 @@ pub trait ForceElement: ForceElementClone + Debug + Send + Sync {
 
 /// A linear spring-damper on a one-degree-of-freedom joint:
 /// $\tau = -k (q - q_0) - c\\,\dot q$.
+///
+/// On a joint that exists but is spherical, free or fixed, building the model fails with
+/// [`ModelError::NotOneDofJoint`](crate::ModelError::NotOneDofJoint).
 #[derive(Clone, Debug)]
 pub struct JointSpringDamper {
     name: String,

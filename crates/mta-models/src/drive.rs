@@ -164,15 +164,6 @@ impl appell::Constraint for DrivelineLock {
 fn spin_columns(model: &Model, joints: &[String]) -> Result<Vec<usize>, UnknownReference> {
     joints
         .iter()
-        .map(|j| {
-            model
-                .joint(j)
-                .filter(|jt| jt.nu() == 1)
-                .map(|jt| jt.u_index)
-                .ok_or_else(|| UnknownReference {
-                    kind: appell::ElementKind::Joint,
-                    name: j.clone(),
-                })
-        })
+        .map(|j| appell::constraint::resolve_one_dof_joint(model, j).map(|jt| jt.u_index))
         .collect()
 }

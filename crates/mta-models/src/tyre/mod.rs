@@ -330,13 +330,7 @@ impl ForceElement for Tyre {
     }
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
         self.wheel_id = Some(resolve_body(model, &self.wheel)?);
-        let j = model
-            .joint(&self.spin_joint)
-            .filter(|j| j.nu() == 1)
-            .ok_or_else(|| UnknownReference {
-                kind: appell::ElementKind::Joint,
-                name: self.spin_joint.clone(),
-            })?;
+        let j = appell::constraint::resolve_one_dof_joint(model, &self.spin_joint)?;
         self.spin_u = Some(j.u_index);
         Ok(())
     }
