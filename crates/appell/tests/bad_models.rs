@@ -1122,3 +1122,42 @@ fn pseudo_from_velocities_names_wrong_lengths() {
     let mut v = [0.0; 2];
     pseudo_from_velocities(&ws, &[0.0], &mut v);
 }
+
+/// What depends on the configuration is found when the rows are formed: a disc lying flat on
+/// its plane, or a no-side-slip axis turned vertical, has no contact or lateral direction.
+/// The error names the constraint (no NaN escapes).
+#[test]
+fn configuration_dependent_degeneracy_names_the_constraint() {
+    let mut b = sleigh_builder();
+    b.constraint(RollingContact::new(
+        "flat",
+        "disc",
+        Vec3::zeros(),
+        Vec3::z(),
+        0.3,
+        Plane::horizontal(0.0),
+    ));
+    let m = b.build().unwrap();
+    let mut ws = Workspace::new(&m);
+    match choose_partition(&m, &mut ws, 0.0, &vec![0.0; m.nq()]) {
+        Err(DynamicsError::RedundantConstraints { constraints }) => {
+            assert_eq!(constraints, ["flat"])
+        }
+        other => panic!("expected RedundantConstraints, got {other:?}"),
+    }
+    let mut b = sleigh_builder();
+    b.constraint(PointVelocity::no_side_slip(
+        "up",
+        "sleigh",
+        Vec3::zeros(),
+        Vec3::z(),
+    ));
+    let m = b.build().unwrap();
+    let mut ws = Workspace::new(&m);
+    match choose_partition(&m, &mut ws, 0.0, &vec![0.0; m.nq()]) {
+        Err(DynamicsError::RedundantConstraints { constraints }) => {
+            assert_eq!(constraints, ["up"])
+        }
+        other => panic!("expected RedundantConstraints, got {other:?}"),
+    }
+}
