@@ -35,6 +35,94 @@ pub struct UnknownReference {
     pub name: String,
 }
 
+/// What is wrong with a constraint parameter ([`InvalidConstraint`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum ParameterViolation {
+    /// A NaN or infinite entry (or a vector whose length overflows).
+    NonFinite,
+    /// A direction or axis of zero length (at most $10^{-12}$, the bound of joint axes).
+    ZeroVector,
+    /// A length that must be positive (a wheel radius) is zero or negative.
+    NotPositive {
+        /// The value given.
+        value: f64,
+    },
+    /// Coefficients that are all zero, or none at all: the row would be empty.
+    AllZero,
+}
+
+impl std::fmt::Display for ParameterViolation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::NonFinite => f.write_str("is not finite"),
+            Self::ZeroVector => f.write_str("is a zero vector"),
+            Self::NotPositive { value } => write!(f, "must be positive (got {value})"),
+            Self::AllZero => f.write_str("are all zero"),
+        }
+    }
+}
+
+/// A constraint parameter that cannot describe the constraint, found by
+/// [`Constraint::validate`] when the model is built (reported as
+/// [`ModelError::InvalidConstraint`](crate::ModelError::InvalidConstraint)).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{parameter} {violation}")]
+pub struct InvalidConstraint {
+    /// The parameter (`"radius"`, `"axis"`, `"plane normal"`, ...).
+    pub parameter: String,
+    /// What is wrong with it.
+    pub violation: ParameterViolation,
+}
+
+impl InvalidConstraint {
+    /// The parameter `parameter` violates `violation`.
+    pub fn new(parameter: impl Into<String>, violation: ParameterViolation) -> Self {
+        Self {
+            parameter: parameter.into(),
+            violation,
+        }
+    }
+
+    /// Checks that every entry of the vector `v` (the parameter `parameter`) is finite.
+    pub fn check_finite(parameter: &str, v: &Vec3) -> Result<(), Self> {
+        if v.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(Self::new(parameter, ParameterViolation::NonFinite))
+        }
+    }
+
+    /// Checks that `v` (the parameter `parameter`) is a usable direction: finite, with a
+    /// finite length above $10^{-12}$.
+    pub fn check_direction(parameter: &str, v: &Vec3) -> Result<(), Self> {
+        Self::check_finite(parameter, v)?;
+        let n = v.norm();
+        if !n.is_finite() {
+            Err(Self::new(parameter, ParameterViolation::NonFinite))
+        } else if n <= MIN_DIRECTION_NORM {
+            Err(Self::new(parameter, ParameterViolation::ZeroVector))
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// Length at or below which a direction counts as zero (as for joint axes).
+const MIN_DIRECTION_NORM: f64 = 1e-12;
+
+/// `v / |v|` for a usable direction; anything else (zero, tiny, non-finite) is kept as given,
+/// for [`Constraint::validate`] to report. A vector whose computed length is exactly 1 (the
+/// coordinate axes, for one) is returned bit for bit.
+fn unit_or_raw(v: Vec3) -> Vec3 {
+    let n = v.norm();
+    if n.is_finite() && n > MIN_DIRECTION_NORM {
+        v / n
+    } else {
+        v
+    }
+}
+
 /// Resolves a body name. A link merged into its parent by a fixed joint is no body (see
 /// [`resolve_frame`]).
 pub fn resolve_body(model: &Model, name: &str) -> Result<BodyId, UnknownReference> {
@@ -60,6 +148,29 @@ pub fn resolve_frame(
         name: name.to_string(),
     })?;
     Ok((body, Some(placement)))
+}
+
+/// Resolves the name of a one-degree-of-freedom (revolute or prismatic) joint. A joint the
+/// model lacks is an unknown [`Joint`](crate::ElementKind::Joint); one that exists with
+/// another number of degrees of freedom (spherical, free, or fixed and merged away) is an
+/// unknown [`OneDofJoint`](crate::ElementKind::OneDofJoint), which
+/// [`ModelBuilder::build`](crate::ModelBuilder::build) reports as
+/// [`ModelError::NotOneDofJoint`](crate::ModelError::NotOneDofJoint).
+pub fn resolve_one_dof_joint<'m>(
+    model: &'m Model,
+    name: &str,
+) -> Result<&'m crate::model::Joint, UnknownReference> {
+    match model.joint(name) {
+        Some(j) if j.nu() == 1 => Ok(j),
+        found => Err(UnknownReference {
+            kind: if found.is_some() || model.fixed_joints().iter().any(|f| f == name) {
+                crate::ElementKind::OneDofJoint
+            } else {
+                crate::ElementKind::Joint
+            },
+            name: name.to_string(),
+        }),
+    }
 }
 
 /// Clones a boxed constraint (implemented for every `Constraint + Clone`).
@@ -92,6 +203,15 @@ pub trait Constraint: ConstraintClone + Debug + Send + Sync {
     fn dim(&self) -> usize;
     /// Resolves body and joint names once the tree is built.
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference>;
+    /// Checks the constraint's own parameters (finite points, nonzero directions, positive
+    /// radii, ...) once it is bound; [`ModelBuilder::build`](crate::ModelBuilder::build)
+    /// calls it after [`bind`](Self::bind) and reports an error as
+    /// [`ModelError::InvalidConstraint`](crate::ModelError::InvalidConstraint). What depends
+    /// on the configuration (a disc lying flat on its plane) cannot be checked here. Default:
+    /// no checks.
+    fn validate(&self, _model: &Model) -> Result<(), InvalidConstraint> {
+        Ok(())
+    }
     /// Writes the rows of $A$ (`a`: $m_c \times n_u$, zero on entry) and $b$ from the
     /// current positions.
     fn rows(
@@ -141,6 +261,10 @@ impl Debug for TimeFunction {
 
 /// A direction in space: fixed in the world, fixed in a body (moving with it), or a body axis
 /// projected on the horizontal plane.
+///
+/// Any nonzero length will do: [`PointVelocity::new`] normalises the vector (a zero or
+/// non-finite one is rejected when the model is built,
+/// [`ModelError::InvalidConstraint`](crate::ModelError::InvalidConstraint)).
 #[derive(Clone, Debug, PartialEq)]
 pub enum Direction {
     /// World axes.
@@ -159,30 +283,46 @@ pub enum Direction {
 /// velocity-product acceleration; $\dot n = \omega \times n$ for a body-fixed direction).
 ///
 /// With $b = 0$ and a body-fixed lateral direction this is a knife edge.
+///
+/// The direction $n$ is normalised on construction, so $b(t)$ is a speed (m/s) whatever the
+/// length of the vector given. Checked when the model is built
+/// ([`Constraint::validate`]): a finite point and a finite, nonzero direction. A
+/// [`Direction::Horizontal`] axis that turns vertical has no horizontal projection; that
+/// depends on the configuration and shows only when the constraint rows are formed.
 #[derive(Clone, Debug)]
 pub struct PointVelocity {
     name: String,
     body_name: String,
     body: Option<BodyId>,
+    /// The point and direction as given, in the axes of the named body or frame.
+    given: (Vec3, Direction),
+    /// The same in the body's axes ([`bind`](Constraint::bind) sets them from `given`).
     point: Vec3,
     direction: Direction,
     value: Option<TimeFunction>,
 }
 
 impl PointVelocity {
-    /// The point `point` (body axes) of `body` has no velocity along `direction`. `body` may
-    /// also name a frame fixed to a body, such as a link merged by a fixed joint: `point` and
-    /// a body direction are then in the frame's axes ([`resolve_frame`]).
+    /// The point `point` (body axes) of `body` has no velocity along `direction`
+    /// (normalised here). `body` may also name a frame fixed to a body, such as a link
+    /// merged by a fixed joint: `point` and a body direction are then in the frame's axes
+    /// ([`resolve_frame`]).
     pub fn new(
         name: impl Into<String>,
         body: impl Into<String>,
         point: Vec3,
         direction: Direction,
     ) -> Self {
+        let direction = match direction {
+            Direction::World(n) => Direction::World(unit_or_raw(n)),
+            Direction::Body(n) => Direction::Body(unit_or_raw(n)),
+            Direction::Horizontal(n) => Direction::Horizontal(unit_or_raw(n)),
+        };
         Self {
             name: name.into(),
             body_name: body.into(),
             body: None,
+            given: (point, direction.clone()),
             point,
             direction,
             value: None,
@@ -207,7 +347,7 @@ impl PointVelocity {
     ) -> Self {
         Self::new(name, body, point, Direction::Horizontal(lateral))
     }
-    /// Prescribes the velocity $b(t)$ instead of zero.
+    /// Prescribes the velocity $b(t)$ (m/s along the unit direction) instead of zero.
     pub fn with_value(mut self, value: TimeFunction) -> Self {
         self.value = Some(value);
         self
@@ -242,15 +382,25 @@ impl Constraint for PointVelocity {
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
         let (body, frame) = resolve_frame(model, &self.body_name)?;
         self.body = Some(body);
-        if let Some(x) = frame {
-            self.point = x.act_point(&self.point);
-            self.direction = match &self.direction {
-                Direction::World(n) => Direction::World(*n),
-                Direction::Body(n) => Direction::Body(x.rotation * n),
-                Direction::Horizontal(n) => Direction::Horizontal(x.rotation * n),
-            };
-        }
+        // From what was given, so that binding again (a rebuilt model) does not move it twice.
+        let (point, direction) = self.given.clone();
+        (self.point, self.direction) = match frame {
+            None => (point, direction),
+            Some(x) => (
+                x.act_point(&point),
+                match direction {
+                    Direction::World(n) => Direction::World(n),
+                    Direction::Body(n) => Direction::Body(x.rotation * n),
+                    Direction::Horizontal(n) => Direction::Horizontal(x.rotation * n),
+                },
+            ),
+        };
         Ok(())
+    }
+    fn validate(&self, _model: &Model) -> Result<(), InvalidConstraint> {
+        InvalidConstraint::check_finite("point", &self.point)?;
+        let (Direction::World(n) | Direction::Body(n) | Direction::Horizontal(n)) = &self.direction;
+        InvalidConstraint::check_direction("direction", n)
     }
     fn rows(
         &self,
@@ -288,12 +438,12 @@ impl Constraint for PointVelocity {
     }
 }
 
-/// A plane surface for rolling contacts: a point on it and its upward unit normal.
+/// A plane surface for rolling contacts: a point on it and its upward normal.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Plane {
     /// A point of the plane (world).
     pub point: Vec3,
-    /// Upward normal (world; normalised on construction).
+    /// Upward normal (world; any nonzero length, [`RollingContact::new`] normalises it).
     pub normal: Vec3,
 }
 
@@ -317,11 +467,20 @@ impl Plane {
 ///   e_2 \cdot (v_C + \omega \times r d) = 0 \quad\text{(lateral, optional)}.$$
 /// With $\delta = 0$ both say that the wheel's material point at the contact does not move
 /// tangentially. The normal direction is left to the geometry (holonomic) or to a tyre force.
+///
+/// Checked when the model is built ([`Constraint::validate`]): a finite centre, a finite
+/// positive radius (a negative one would reverse the rolling), a finite nonzero axis, a
+/// finite plane point and a finite nonzero plane normal. A disc lying flat on its plane
+/// ($a \parallel n$) has no contact direction; that depends on the configuration and shows
+/// only when the constraint rows are formed.
 #[derive(Clone, Debug)]
 pub struct RollingContact {
     name: String,
     body_name: String,
     body: Option<BodyId>,
+    /// The centre and axis as given, in the axes of the named body or frame.
+    given: (Vec3, Vec3),
+    /// The same in the body's axes ([`bind`](Constraint::bind) sets them from `given`).
     axis: Vec3,
     centre: Vec3,
     radius: f64,
@@ -332,8 +491,9 @@ pub struct RollingContact {
 
 impl RollingContact {
     /// Rolling without slip, longitudinal and lateral, of the wheel `body` (spin `axis` and
-    /// `centre` in body axes, `radius`) on `plane`. `body` may also name a frame fixed to a
-    /// body: `axis` and `centre` are then in the frame's axes ([`resolve_frame`]).
+    /// `centre` in body axes, `radius`) on `plane`. The axis and the plane normal are
+    /// normalised here. `body` may also name a frame fixed to a body: `axis` and `centre`
+    /// are then in the frame's axes ([`resolve_frame`]).
     pub fn new(
         name: impl Into<String>,
         body: impl Into<String>,
@@ -342,16 +502,18 @@ impl RollingContact {
         radius: f64,
         plane: Plane,
     ) -> Self {
+        let axis = unit_or_raw(axis);
         Self {
             name: name.into(),
             body_name: body.into(),
             body: None,
-            axis: axis.normalize(),
+            given: (centre, axis),
+            axis,
             centre,
             radius,
             plane: Plane {
                 point: plane.point,
-                normal: plane.normal.normalize(),
+                normal: unit_or_raw(plane.normal),
             },
             slip: None,
             lateral: true,
@@ -421,11 +583,30 @@ impl Constraint for RollingContact {
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
         let (body, frame) = resolve_frame(model, &self.body_name)?;
         self.body = Some(body);
-        if let Some(x) = frame {
-            self.centre = x.act_point(&self.centre);
-            self.axis = x.rotation * self.axis;
-        }
+        let (centre, axis) = self.given;
+        (self.centre, self.axis) = match frame {
+            None => (centre, axis),
+            Some(x) => (x.act_point(&centre), x.rotation * axis),
+        };
         Ok(())
+    }
+    fn validate(&self, _model: &Model) -> Result<(), InvalidConstraint> {
+        InvalidConstraint::check_finite("centre", &self.centre)?;
+        if !self.radius.is_finite() {
+            return Err(InvalidConstraint::new(
+                "radius",
+                ParameterViolation::NonFinite,
+            ));
+        }
+        if self.radius <= 0.0 {
+            return Err(InvalidConstraint::new(
+                "radius",
+                ParameterViolation::NotPositive { value: self.radius },
+            ));
+        }
+        InvalidConstraint::check_direction("axis", &self.axis)?;
+        InvalidConstraint::check_finite("plane point", &self.plane.point)?;
+        InvalidConstraint::check_direction("plane normal", &self.plane.normal)
     }
     fn rows(
         &self,
@@ -511,7 +692,9 @@ impl Constraint for RollingContact {
 
 /// A driven (rheonomic) one-degree-of-freedom joint: $u_j = \dot f(t)$, so that
 /// $q_j = f(t)$ when started at $q_j(0) = f(0)$; $\gamma = \ddot f$. The one-joint case of
-/// [`JointCoupling`] (coefficient 1), which it is built on.
+/// [`JointCoupling`] (coefficient 1), which it is built on. On a joint that exists but is
+/// spherical, free or fixed, building the model fails with
+/// [`ModelError::NotOneDofJoint`](crate::ModelError::NotOneDofJoint).
 #[derive(Clone, Debug)]
 pub struct DrivenJoint(JointCoupling);
 
@@ -540,6 +723,9 @@ impl Constraint for DrivenJoint {
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
         self.0.bind(model)
     }
+    fn validate(&self, model: &Model) -> Result<(), InvalidConstraint> {
+        self.0.validate(model)
+    }
     fn rows(
         &self,
         model: &Model,
@@ -558,7 +744,8 @@ impl Constraint for DrivenJoint {
     }
 }
 
-/// A fixed linear coupling of one-degree-of-freedom joint velocities,
+/// A fixed linear coupling of one-degree-of-freedom joint velocities (finite coefficients,
+/// not all zero; checked when the model is built),
 /// $\sum_k c_k u_{j_k} = \dot f(t)$: a gear or belt ratio ($u_a - r\\,u_b = 0$), a mimic joint,
 /// a differential ($u_l + u_r - 2u_c = 0$); $\gamma = \ddot f$. Its row is constant
 /// ([`Constraint::constant_rows`]), so it is eliminated once per partition.
@@ -601,14 +788,23 @@ impl Constraint for JointCoupling {
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
         self.columns.clear();
         for (joint, c) in &self.joints {
-            let j = model
-                .joint(joint)
-                .filter(|j| j.nu() == 1)
-                .ok_or_else(|| UnknownReference {
-                    kind: crate::ElementKind::Joint,
-                    name: joint.clone(),
-                })?;
+            let j = resolve_one_dof_joint(model, joint)?;
             self.columns.push((j.u_index, *c));
+        }
+        Ok(())
+    }
+    fn validate(&self, _model: &Model) -> Result<(), InvalidConstraint> {
+        if let Some((joint, _)) = self.joints.iter().find(|(_, c)| !c.is_finite()) {
+            return Err(InvalidConstraint::new(
+                format!("coefficient of joint '{joint}'"),
+                ParameterViolation::NonFinite,
+            ));
+        }
+        if self.joints.iter().all(|&(_, c)| c == 0.0) {
+            return Err(InvalidConstraint::new(
+                "coefficients",
+                ParameterViolation::AllZero,
+            ));
         }
         Ok(())
     }

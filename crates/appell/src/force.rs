@@ -65,6 +65,9 @@ pub trait ForceElement: ForceElementClone + Debug + Send + Sync {
 
 /// A linear spring-damper on a one-degree-of-freedom joint:
 /// $\tau = -k (q - q_0) - c\\,\dot q$.
+///
+/// On a joint that exists but is spherical, free or fixed, building the model fails with
+/// [`ModelError::NotOneDofJoint`](crate::ModelError::NotOneDofJoint).
 #[derive(Clone, Debug)]
 pub struct JointSpringDamper {
     name: String,
@@ -100,14 +103,7 @@ impl ForceElement for JointSpringDamper {
         &self.name
     }
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
-        let missing = || UnknownReference {
-            kind: crate::ElementKind::Joint,
-            name: self.joint.clone(),
-        };
-        let j = model.joint(&self.joint).ok_or_else(missing)?;
-        if j.nu() != 1 {
-            return Err(missing());
-        }
+        let j = crate::constraint::resolve_one_dof_joint(model, &self.joint)?;
         self.index = Some((j.q_index, j.u_index));
         Ok(())
     }

@@ -213,3 +213,36 @@ fn a_link_welded_to_the_world_is_no_body() {
         other => panic!("expected UnknownReference, got {other:?}"),
     }
 }
+
+/// Binding is idempotent: the point and axes in the body's frame are formed from what was
+/// given each time, so a constraint bound again (to a rebuilt model) is not moved twice.
+#[test]
+fn binding_again_moves_nothing_twice() {
+    use appell::Constraint;
+    let model = sleigh().build().unwrap();
+    let mut knife = PointVelocity::new(
+        "k",
+        "blade",
+        Vec3::new(0.05, 0.0, 0.0),
+        Direction::Body(Vec3::y()),
+    );
+    knife.bind(&model).unwrap();
+    let once = format!("{knife:?}");
+    knife.bind(&model).unwrap();
+    assert_eq!(format!("{knife:?}"), once);
+
+    let model = wheel().build().unwrap();
+    let back = placement().inverse();
+    let mut roll = RollingContact::new(
+        "roll",
+        "rim",
+        back.act_point(&Vec3::zeros()),
+        back.rotation * Vec3::y(),
+        0.4,
+        Plane::horizontal(0.0),
+    );
+    roll.bind(&model).unwrap();
+    let once = format!("{roll:?}");
+    roll.bind(&model).unwrap();
+    assert_eq!(format!("{roll:?}"), once);
+}
