@@ -102,10 +102,10 @@ impl RunOptions {
                 self.sample_rate
             ));
         }
-        if !(positive(self.rtol) && self.rtol < 1.0) {
+        if !(self.rtol >= appell::integrate::MIN_RTOL && self.rtol < 1.0) {
             return Err(invalid!(
                 "run.rtol",
-                "must be positive and below 1",
+                "must be at least 10 × machine epsilon (2.2e-15) and below 1",
                 self.rtol
             ));
         }
@@ -330,7 +330,7 @@ mod tests {
     fn run_options_check_bounds_rtol_and_the_sample_count() {
         assert_eq!(RunOptions::default().check(), Ok(()));
         assert_eq!(with(|o| o.rtol = 0.5), Ok(()));
-        for rtol in [1.0, 1e30, 0.0, -1e-6, f64::NAN, f64::INFINITY] {
+        for rtol in [1.0, 1e30, 0.0, -1e-6, 1e-20, f64::NAN, f64::INFINITY] {
             let e = with(|o| o.rtol = rtol).unwrap_err();
             assert_eq!(e.key, "run.rtol", "{rtol}");
             assert!(e.to_string().starts_with("run.rtol: "), "{e}");
