@@ -58,7 +58,14 @@ fn jac_col(ws: &Workspace, k: usize) -> Motion {
 ///
 /// Precondition: [`update_positions`] or [`update_kinematics`] at the configuration.
 /// Output: [`Workspace::mass_matrix`] (full symmetric). Allocation-free.
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]; [`mass_matrix`] returns the
+/// error instead).
+#[track_caller]
 pub fn crba<'w>(model: &Model, ws: &'w mut Workspace) -> &'w nalgebra::DMatrix<f64> {
+    ws.assert_tree(model);
     composite_inertias(model, ws);
     let nu = ws.mass.nrows();
     let jac = ws.jac.as_slice().as_chunks::<6>().0;
@@ -200,8 +207,13 @@ enum Out {
 /// Bias forces $h(q, u) = C(q, u)\\,u + g(q) - \sum_e W_{P,e}^T P_e$ (inverse dynamics at
 /// $\dot u = 0$, including the workspace's external forces) by RNEA.
 ///
-/// Preconditions: `q`, `u` of the model's sizes, finite. Output: [`Workspace::bias`].
-/// Allocation-free.
+/// Preconditions: `q`, `u` of the model's sizes, finite; a workspace of the model's sizes.
+/// Output: [`Workspace::bias`]. Allocation-free.
+///
+/// # Errors
+///
+/// [`DynamicsError::Dimension`], [`NonFinite`](DynamicsError::NonFinite) for bad inputs,
+/// [`WorkspaceMismatch`](DynamicsError::WorkspaceMismatch).
 pub fn bias<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -214,7 +226,13 @@ pub fn bias<'w>(
 }
 
 /// Bias forces on the current kinematics (no kinematics update).
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]).
+#[track_caller]
 pub fn bias_current<'w>(model: &Model, ws: &'w mut Workspace) -> &'w DVector<f64> {
+    ws.assert_tree(model);
     rnea_into(model, ws, None, true, true, Out::Bias);
     &ws.h
 }
@@ -227,6 +245,10 @@ pub(crate) fn inverse_dynamics_current(model: &Model, ws: &mut Workspace, udot: 
 
 /// Generalized gravity $g(q) = -\sum_i W_{C,i}^T m_i\\, \mathbf g$ (inverse dynamics at zero
 /// velocity and acceleration, external forces excluded). Output: [`Workspace::gravity_forces`].
+///
+/// # Errors
+///
+/// As [`bias`].
 pub fn gravity<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -239,6 +261,10 @@ pub fn gravity<'w>(
 
 /// Inverse dynamics $\tau = M \dot u + h$ by RNEA (Featherstone 2008, §5.3).
 /// Output: [`Workspace::tau`]. Allocation-free.
+///
+/// # Errors
+///
+/// As [`bias`]; `udot` is checked like `u`.
 pub fn inverse_dynamics<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -246,6 +272,7 @@ pub fn inverse_dynamics<'w>(
     u: &[f64],
     udot: &[f64],
 ) -> Result<&'w DVector<f64>, DynamicsError> {
+    ws.check_tree(model)?;
     check_input("udot", udot, model.nu())?;
     update_kinematics(model, ws, q, u)?;
     rnea_into(model, ws, Some(udot), true, true, Out::Tau);
@@ -253,6 +280,10 @@ pub fn inverse_dynamics<'w>(
 }
 
 /// Mass matrix at `q` (kinematics + [`crba`]).
+///
+/// # Errors
+///
+/// As [`gravity`].
 pub fn mass_matrix<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -265,8 +296,15 @@ pub fn mass_matrix<'w>(
 /// Forward dynamics $\dot u = M^{-1}(\tau - h)$ by the articulated-body algorithm
 /// (Featherstone 2008, §7.3), in world axes, $O(n)$. Includes the workspace's external forces.
 ///
-/// Preconditions: inputs of the model's sizes, finite; every joint's articulated inertia
-/// invertible (no massless leaf bodies). Output: [`Workspace::udot`]. Allocation-free.
+/// Preconditions: inputs of the model's sizes, finite; a workspace of the model's sizes;
+/// every joint's articulated inertia invertible (no massless leaf bodies). Output:
+/// [`Workspace::udot`]. Allocation-free.
+///
+/// # Errors
+///
+/// [`DynamicsError::Dimension`], [`NonFinite`](DynamicsError::NonFinite) for bad inputs;
+/// [`WorkspaceMismatch`](DynamicsError::WorkspaceMismatch);
+/// [`SingularInertia`](DynamicsError::SingularInertia).
 pub fn forward_dynamics<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -274,14 +312,27 @@ pub fn forward_dynamics<'w>(
     u: &[f64],
     tau: &[f64],
 ) -> Result<&'w DVector<f64>, DynamicsError> {
+    ws.check_tree(model)?;
     check_input("tau", tau, model.nu())?;
     update_kinematics(model, ws, q, u)?;
-    aba_current(model, ws, tau)?;
+    aba(model, ws, tau)?;
     Ok(&ws.udot)
 }
 
-/// The articulated-body algorithm on the current kinematics.
+/// The articulated-body algorithm on the current kinematics (the second half of
+/// [`forward_dynamics`]). Output: [`Workspace::udot`].
+///
+/// # Errors
+///
+/// As [`forward_dynamics`], for `tau` and the workspace.
 pub fn aba_current(model: &Model, ws: &mut Workspace, tau: &[f64]) -> Result<(), DynamicsError> {
+    ws.check_tree(model)?;
+    check_input("tau", tau, model.nu())?;
+    aba(model, ws, tau)
+}
+
+/// [`aba_current`] without its checks.
+fn aba(model: &Model, ws: &mut Workspace, tau: &[f64]) -> Result<(), DynamicsError> {
     let nb = model.n_bodies();
     for i in 0..nb {
         let inertia = ws.inertia_w[i];
@@ -470,6 +521,12 @@ fn invert_spd<const N: usize>(d: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, 
 /// Forward dynamics by CRBA and a Cholesky factorization of $M$, $O(n^3)$: the reference the
 /// ABA is checked against, and the route of the reduced (nonholonomic) equations.
 /// Output: [`Workspace::udot`]. Allocation-free.
+///
+/// # Errors
+///
+/// As [`forward_dynamics`], with
+/// [`MassMatrixNotPositiveDefinite`](DynamicsError::MassMatrixNotPositiveDefinite) for
+/// a singular $M$.
 pub fn forward_dynamics_crba<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -477,6 +534,7 @@ pub fn forward_dynamics_crba<'w>(
     u: &[f64],
     tau: &[f64],
 ) -> Result<&'w DVector<f64>, DynamicsError> {
+    ws.check_tree(model)?;
     check_input("tau", tau, model.nu())?;
     update_kinematics(model, ws, q, u)?;
     crba(model, ws);
@@ -635,7 +693,13 @@ where
 
 /// Kinetic energy $T = \tfrac12 \sum_i v_i^T I_i v_i = \tfrac12 u^T M u$ on the current
 /// kinematics.
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]).
+#[track_caller]
 pub fn kinetic_energy(model: &Model, ws: &Workspace) -> f64 {
+    ws.assert_tree(model);
     (0..model.n_bodies())
         .map(|i| 0.5 * ws.vel[i].dot(&ws.inertia_w[i].mul_motion(&ws.vel[i])))
         .sum()
@@ -643,7 +707,13 @@ pub fn kinetic_energy(model: &Model, ws: &Workspace) -> f64 {
 
 /// Potential energy of gravity $V = -\sum_i m_i\\, \mathbf g \cdot c_i$ (zero at the world
 /// origin) on the current positions.
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]).
+#[track_caller]
 pub fn potential_energy(model: &Model, ws: &Workspace) -> f64 {
+    ws.assert_tree(model);
     model
         .bodies
         .iter()
@@ -654,6 +724,12 @@ pub fn potential_energy(model: &Model, ws: &Workspace) -> f64 {
 
 /// Generalized force $W_P^T P$ of a force `force` (world axes) applied at the world point
 /// `point` of `body`, added into `out` (length nu). Precondition: current kinematics.
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]), `body` is not one of its
+/// bodies or `out` is shorter than nu.
+#[track_caller]
 pub fn add_point_force(
     model: &Model,
     ws: &Workspace,
@@ -662,11 +738,17 @@ pub fn add_point_force(
     force: &Vec3,
     out: &mut [f64],
 ) {
+    ws.assert_tree(model);
     let w = Force::at_point(force, &(point - ws.origin));
     add_wrench(model, ws, body, &w, out);
 }
 
 /// Generalized force of a torque (world axes) on `body`, added into `out`.
+///
+/// # Panics
+///
+/// As [`add_point_force`].
+#[track_caller]
 pub fn add_torque(
     model: &Model,
     ws: &Workspace,
@@ -674,6 +756,7 @@ pub fn add_torque(
     torque: &Vec3,
     out: &mut [f64],
 ) {
+    ws.assert_tree(model);
     add_wrench(model, ws, body, &Force::new(*torque, Vec3::zeros()), out);
 }
 
@@ -689,6 +772,10 @@ fn add_wrench(model: &Model, ws: &Workspace, body: crate::BodyId, w: &Force, out
 }
 
 /// Spatial inertia of body `i` in world axes about the reference point (current positions).
+///
+/// # Panics
+///
+/// If `body` is not one of the workspace's bodies.
 pub fn world_inertia(ws: &Workspace, body: crate::BodyId) -> SpatialInertia {
     ws.inertia_w[body.0]
 }

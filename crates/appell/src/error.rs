@@ -253,6 +253,23 @@ pub enum DynamicsError {
         /// The name.
         name: String,
     },
+    /// A workspace used with a model it does not fit: [`Workspace::new`](crate::Workspace::new)
+    /// made it for a model of other sizes (see
+    /// [`Workspace::check_sizes`](crate::Workspace::check_sizes)).
+    #[error(
+        "workspace does not fit the model: {what} {found} in the workspace, {expected} in the model"
+    )]
+    WorkspaceMismatch {
+        /// Which size: `"bodies"`, `"coordinates"`, `"velocities"`, `"constraint rows"`,
+        /// `"constant-coefficient constraint rows"` (their number), or
+        /// `"constant-coefficient constraint row"` (the index of the first that differs, when
+        /// their number agrees).
+        what: &'static str,
+        /// The model's value.
+        expected: usize,
+        /// The workspace's value.
+        found: usize,
+    },
     /// A force element failed.
     #[error("force element '{element}': {fault}")]
     ForceElement {

@@ -19,8 +19,10 @@ use crate::workspace::Workspace;
 
 /// Poses, Jacobian columns, world inertias and centres of mass at `q` (no velocities).
 ///
-/// Preconditions: `q.len() == model.nq()`, finite. Allocation-free.
+/// Preconditions: `q.len() == model.nq()`, finite; a workspace of the model's sizes
+/// ([`DynamicsError::WorkspaceMismatch`] otherwise). Allocation-free.
 pub fn update_positions(model: &Model, ws: &mut Workspace, q: &[f64]) -> Result<(), DynamicsError> {
+    ws.check_tree(model)?;
     check_input("q", q, model.nq())?;
     positions_pass(model, ws, q);
     Ok(())
@@ -30,13 +32,15 @@ pub fn update_positions(model: &Model, ws: &mut Workspace, q: &[f64]) -> Result<
 /// accumulated $a^0_i = a^0_\lambda + c_i$ (the spatial accelerations at $\dot u = 0$
 /// without gravity).
 ///
-/// Preconditions: `q.len() == model.nq()`, `u.len() == model.nu()`, finite. Allocation-free.
+/// Preconditions: `q.len() == model.nq()`, `u.len() == model.nu()`, finite; a workspace of
+/// the model's sizes ([`DynamicsError::WorkspaceMismatch`] otherwise). Allocation-free.
 pub fn update_kinematics(
     model: &Model,
     ws: &mut Workspace,
     q: &[f64],
     u: &[f64],
 ) -> Result<(), DynamicsError> {
+    ws.check_tree(model)?;
     check_input("q", q, model.nq())?;
     check_input("u", u, model.nu())?;
     positions_pass(model, ws, q);
@@ -268,7 +272,14 @@ fn velocities_pass(model: &Model, ws: &mut Workspace, u: &[f64]) {
 }
 
 /// World pose of a frame, from the body poses of the last kinematics update.
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]) or `frame` is not one of its
+/// frames.
+#[track_caller]
 pub fn frame_pose(model: &Model, ws: &Workspace, frame: crate::FrameId) -> Transform {
+    ws.assert_tree(model);
     let f = model.frame(frame);
     match f.body {
         Some(b) => ws.pose[b.0].compose(&f.placement),
@@ -279,12 +290,14 @@ pub fn frame_pose(model: &Model, ws: &Workspace, frame: crate::FrameId) -> Trans
 /// Velocities and velocity-product accelerations for joint velocities `u` on the positions of
 /// the last [`update_positions`] (which it does not repeat): the second half of
 /// [`update_kinematics`], used when the velocities are known only after the positions (the
-/// pseudo-velocity map $u = G(q) v + g$). Allocation-free.
+/// pseudo-velocity map $u = G(q) v + g$). A workspace that does not fit the model gives
+/// [`DynamicsError::WorkspaceMismatch`]. Allocation-free.
 pub fn update_velocities(
     model: &Model,
     ws: &mut Workspace,
     u: &[f64],
 ) -> Result<(), DynamicsError> {
+    ws.check_tree(model)?;
     check_input("u", u, model.nu())?;
     velocities_pass(model, ws, u);
     Ok(())

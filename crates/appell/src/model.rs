@@ -215,6 +215,22 @@ impl Model {
     pub fn n_constraint_rows(&self) -> usize {
         self.n_rows
     }
+    /// The rows of $A$ whose coefficients are constant
+    /// ([`Constraint::constant_rows`](crate::constraint::Constraint::constant_rows)),
+    /// ascending; found once, on first use.
+    pub(crate) fn constant_rows(&self) -> &[usize] {
+        self.plan.constant_rows.get_or_init(|| {
+            let (mut rows, mut r) = (Vec::new(), 0);
+            for c in &self.constraints {
+                let d = c.dim();
+                if c.constant_rows() {
+                    rows.extend(r..r + d);
+                }
+                r += d;
+            }
+            rows
+        })
+    }
     /// Number of independent velocities $n_v = n_u - m$.
     pub fn nv(&self) -> usize {
         self.nu - self.n_rows

@@ -115,6 +115,10 @@ pub(crate) struct Plan {
     /// The children of body $i$ at `children[child_starts[i]..child_starts[i + 1]]`.
     pub children: Vec<usize>,
     pub child_starts: Vec<usize>,
+    /// The constraint rows with constant coefficients, ascending: the row layout a
+    /// workspace's reduced buffers are made for. Set on first use by
+    /// [`Model::constant_rows`] (the builder adds the constraints after the plan).
+    pub constant_rows: std::sync::OnceLock<Vec<usize>>,
 }
 
 impl Plan {
@@ -178,6 +182,7 @@ impl Plan {
             shapes: (0..model.nu()).map(|k| Shape::of(model, k)).collect(),
             children,
             child_starts,
+            constant_rows: std::sync::OnceLock::new(),
         }
     }
 

@@ -43,7 +43,13 @@ pub(crate) fn for_each_ancestor_column(model: &Model, body: BodyId, mut f: impl 
 /// [`update_positions`](crate::kinematics::update_positions) only the W matrices are valid).
 /// Outputs: [`Workspace::w_c`], [`Workspace::w_omega`], [`Workspace::a0_c`],
 /// [`Workspace::eps0`]. Allocation-free; $O(\sum_i d_i)$ columns.
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]).
+#[track_caller]
 pub fn update_structural(model: &Model, ws: &mut Workspace) {
+    ws.assert_tree(model);
     let chain_len = chain_prefix(model);
     let jac = ws.jac.as_slice();
     for (i, b) in model.bodies.iter().enumerate() {
@@ -111,6 +117,12 @@ pub(crate) fn chain_prefix(model: &Model) -> usize {
 
 /// Jacobian $W_P$ (3 × nu, world axes) of the body point that is at world position `point`:
 /// $v_P = W_P\\, u$. Non-ancestor columns are set to zero. Precondition: current positions.
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]), `body` is not one of its bodies or `out`
+/// has fewer than nu columns.
+#[track_caller]
 pub fn point_jacobian(
     model: &Model,
     ws: &Workspace,
@@ -118,6 +130,7 @@ pub fn point_jacobian(
     point: &Vec3,
     out: &mut Matrix3xX<f64>,
 ) {
+    ws.assert_tree(model);
     out.fill(0.0);
     let r = point - ws.origin;
     for_each_ancestor_column(model, body, |k| {
@@ -127,6 +140,10 @@ pub fn point_jacobian(
 
 /// Velocity-product acceleration of a body point at world position `point`: its acceleration
 /// at $\dot u = 0$ (world axes). Precondition: current kinematics.
+///
+/// # Panics
+///
+/// If `body` is not one of the workspace's bodies.
 pub fn point_bias_acceleration(ws: &Workspace, body: BodyId, point: &Vec3) -> Vec3 {
     let r = point - ws.origin;
     let v = ws.vel[body.0];
@@ -136,12 +153,19 @@ pub fn point_bias_acceleration(ws: &Workspace, body: BodyId, point: &Vec3) -> Ve
 
 /// Angular-velocity Jacobian of a frame in the frame's own axes (3 × nu):
 /// $\omega_F = W_{\omega,F}\\,u$. Zero for a world-fixed frame. Precondition: current positions.
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]), `frame` is not one of its frames or
+/// `out` has fewer than nu columns.
+#[track_caller]
 pub fn frame_angular_jacobian(
     model: &Model,
     ws: &Workspace,
     frame: FrameId,
     out: &mut Matrix3xX<f64>,
 ) {
+    ws.assert_tree(model);
     out.fill(0.0);
     let f = model.frame(frame);
     if let Some(b) = f.body {
@@ -156,7 +180,13 @@ pub fn frame_angular_jacobian(
 /// $M = \sum_i W_{C,i}^T m_i W_{C,i} + W_{\omega,i}^T J_i W_{\omega,i}$ (the paper's
 /// definition after eq. (17)). $O(n_b\\, n_u^2)$: a check on [`crba`](crate::dynamics::crba),
 /// not a fast path. Precondition: [`update_structural`].
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]) or `out` is not nu × nu.
+#[track_caller]
 pub fn assemble_mass_matrix(model: &Model, ws: &Workspace, out: &mut DMatrix<f64>) {
+    ws.assert_tree(model);
     out.fill(0.0);
     for (i, b) in model.bodies.iter().enumerate() {
         let wc = &ws.w_c[i];
@@ -168,7 +198,13 @@ pub fn assemble_mass_matrix(model: &Model, ws: &Workspace, out: &mut DMatrix<f64
 /// Bias assembled from the structural matrices without external forces,
 /// $h = \sum_i W_{C,i}^T m_i (a^0_{C_i} - \mathbf g) + W_{\omega,i}^T (J_i \varepsilon^0_i + \omega_i \times J_i \omega_i)$.
 /// Precondition: [`update_structural`] after [`update_kinematics`](crate::kinematics::update_kinematics).
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]) or `out` does not have length nu.
+#[track_caller]
 pub fn assemble_bias(model: &Model, ws: &Workspace, out: &mut DVector<f64>) {
+    ws.assert_tree(model);
     out.fill(0.0);
     for (i, b) in model.bodies.iter().enumerate() {
         let j = &b.inertia.inertia;
@@ -181,6 +217,12 @@ pub fn assemble_bias(model: &Model, ws: &Workspace, out: &mut DVector<f64>) {
 
 /// Acceleration (world) of the body point at world position `point` for joint accelerations
 /// `udot`: $a_P = W_P \dot u + a^0_P$. Precondition: current kinematics.
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]), `body` is not one of its bodies or
+/// `udot` is shorter than nu.
+#[track_caller]
 pub fn point_acceleration(
     model: &Model,
     ws: &Workspace,
@@ -188,6 +230,7 @@ pub fn point_acceleration(
     point: &Vec3,
     udot: &[f64],
 ) -> Vec3 {
+    ws.assert_tree(model);
     let r = point - ws.origin;
     let mut a = point_bias_acceleration(ws, body, point);
     for_each_ancestor_column(model, body, |k| {

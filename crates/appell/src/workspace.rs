@@ -2,6 +2,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3xX, Matrix6, Matrix6xX};
 
+use crate::error::DynamicsError;
 use crate::model::{BodyId, Model};
 use crate::spatial::{Force, Motion, SpatialInertia, Transform, Vec3};
 
@@ -10,8 +11,31 @@ use crate::spatial::{Force, Motion, SpatialInertia, Transform, Vec3};
 ///
 /// Spatial quantities are stored in world axes about the *reference point*
 /// [`origin`](Self::origin), the root body's frame origin at the current configuration.
+///
+/// # Sizes
+///
+/// A workspace serves every model of the sizes it was made for, not only the model given to
+/// [`Workspace::new`] (the evaluation plan lives in the model): the same numbers of bodies,
+/// coordinates and velocities for the functions of [`kinematics`](crate::kinematics),
+/// [`structural`](crate::structural) and [`dynamics`](crate::dynamics), and in addition
+/// the same constraint rows (their number, and which of them have constant coefficients) for
+/// those of [`reduced`](crate::reduced). [`check_sizes`](Self::check_sizes) tells whether it
+/// fits a model. The dynamics functions that return a `Result` give
+/// [`DynamicsError::WorkspaceMismatch`] for a workspace that does not fit; the few that
+/// return their result directly ([`crba`](crate::dynamics::crba),
+/// [`update_structural`](crate::structural::update_structural), the energies, ...) panic
+/// (see their `# Panics` sections). A partition chosen for one model (the independent
+/// velocities, [`choose_partition`](crate::reduced::choose_partition)) stays in use with
+/// the next.
+///
+/// # Panics
+///
+/// The accessors that take a [`BodyId`] panic for an id beyond the workspace's bodies; an
+/// id is a position in the model, so use ids of the model the workspace was evaluated for.
 #[derive(Clone, Debug)]
 pub struct Workspace {
+    /// The sizes of the model it was made for.
+    sizes: Sizes,
     pub(crate) origin: Vec3,
     pub(crate) pose: Vec<Transform>,
     pub(crate) jac: Matrix6xX<f64>,
@@ -47,12 +71,29 @@ pub struct Workspace {
     pub(crate) cosines: Vec<f64>,
 }
 
+/// The sizes a workspace's buffers are made for (see [`Workspace`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct Sizes {
+    n_bodies: usize,
+    nq: usize,
+    nu: usize,
+    rows: usize,
+    constant_rows: Vec<usize>,
+}
+
 impl Workspace {
-    /// Allocates the buffers for `model`.
+    /// Allocates the buffers for `model` (and every model of its sizes, see [`Workspace`]).
     pub fn new(model: &Model) -> Self {
         let nb = model.n_bodies();
         let nu = model.nu();
         Self {
+            sizes: Sizes {
+                n_bodies: nb,
+                nq: model.nq(),
+                nu,
+                rows: model.n_constraint_rows(),
+                constant_rows: model.constant_rows().to_vec(),
+            },
             origin: Vec3::zeros(),
             pose: vec![Transform::identity(); nb],
             jac: Matrix6xX::zeros(nu),
@@ -84,6 +125,84 @@ impl Workspace {
             angles: vec![0.0; model.nq()],
             sines: vec![0.0; model.nq()],
             cosines: vec![0.0; model.nq()],
+        }
+    }
+
+    /// Whether this workspace fits `model` (see [`Workspace`]): its numbers of bodies,
+    /// coordinates, velocities and constraint rows, and which rows have constant
+    /// coefficients, are the model's.
+    ///
+    /// # Errors
+    ///
+    /// [`DynamicsError::WorkspaceMismatch`] naming the first size that differs, with the
+    /// model's value as `expected` and the workspace's as `found`.
+    pub fn check_sizes(&self, model: &Model) -> Result<(), DynamicsError> {
+        self.check_tree(model)?;
+        self.check_constraints(model)
+    }
+
+    /// The tree's part of [`check_sizes`](Self::check_sizes): bodies, coordinates,
+    /// velocities (what kinematics and the unconstrained dynamics need).
+    #[inline]
+    pub(crate) fn check_tree(&self, model: &Model) -> Result<(), DynamicsError> {
+        let s = &self.sizes;
+        if s.n_bodies == model.n_bodies() && s.nq == model.nq() && s.nu == model.nu() {
+            Ok(())
+        } else {
+            Err(self.mismatch(model))
+        }
+    }
+
+    /// The constraints' part of [`check_sizes`](Self::check_sizes).
+    #[inline]
+    fn check_constraints(&self, model: &Model) -> Result<(), DynamicsError> {
+        let s = &self.sizes;
+        if s.rows == model.n_constraint_rows() && s.constant_rows == model.constant_rows() {
+            Ok(())
+        } else {
+            Err(self.mismatch(model))
+        }
+    }
+
+    /// [`check_tree`](Self::check_tree) for the functions without a `Result`.
+    #[inline]
+    #[track_caller]
+    pub(crate) fn assert_tree(&self, model: &Model) {
+        if let Err(e) = self.check_tree(model) {
+            panic!("{e}");
+        }
+    }
+
+    /// The error naming the first size in which the workspace and `model` differ.
+    #[cold]
+    fn mismatch(&self, model: &Model) -> DynamicsError {
+        let s = &self.sizes;
+        let (model_rows, ws_rows) = (model.constant_rows(), &s.constant_rows);
+        let counts = [
+            ("bodies", model.n_bodies(), s.n_bodies),
+            ("coordinates", model.nq(), s.nq),
+            ("velocities", model.nu(), s.nu),
+            ("constraint rows", model.n_constraint_rows(), s.rows),
+            (
+                "constant-coefficient constraint rows",
+                model_rows.len(),
+                ws_rows.len(),
+            ),
+        ];
+        let first_row = model_rows
+            .iter()
+            .zip(ws_rows)
+            .find(|(a, b)| a != b)
+            .map(|(&a, &b)| ("constant-coefficient constraint row", a, b));
+        let (what, expected, found) = counts
+            .into_iter()
+            .find(|(_, a, b)| a != b)
+            .or(first_row)
+            .unwrap_or(("bodies", s.n_bodies, s.n_bodies));
+        DynamicsError::WorkspaceMismatch {
+            what,
+            expected,
+            found,
         }
     }
 

@@ -3,12 +3,20 @@
 //! axes and placements, and wrong or non-finite inputs to the dynamics functions.
 
 use appell::dynamics::{
-    bias, forward_dynamics, forward_dynamics_crba, gravity, inverse_dynamics, mass_matrix,
+    aba_current, bias, crba, forward_dynamics, forward_dynamics_crba, gravity, inverse_dynamics,
+    kinetic_energy, mass_matrix,
 };
+use appell::kinematics::{update_kinematics, update_positions, update_velocities};
+use appell::reduced::{
+    choose_partition, partition_needs_switch, reduced_dynamics, set_partition, switch_partition,
+    velocities_from_pseudo,
+};
+use appell::structural::update_structural;
 use appell::urdf::{RootJoint, UrdfError, parse_urdf};
 use appell::{
-    DynamicsError, ElementKind, Inertia, InertiaViolation, JointKind, Mat3, Model, ModelBuilder,
-    ModelError, PlacementViolation, Transform, Vec3, WORLD, Workspace,
+    DrivenJoint, DynamicsError, ElementKind, Inertia, InertiaViolation, JointKind, Mat3, Model,
+    ModelBuilder, ModelError, PlacementViolation, PointVelocity, TimeFunction, Transform, Vec3,
+    WORLD, Workspace,
 };
 
 // ---------------------------------------------------------------- URDF helpers
@@ -800,4 +808,238 @@ fn massless_leaf_is_singular() {
         forward_dynamics_crba(&m, &mut ws, &z, &z, &z).unwrap_err(),
         DynamicsError::MassMatrixNotPositiveDefinite
     );
+}
+
+// ---------------------------------------------------------------- a workspace of other sizes
+
+/// A chain of `n` hinges about y, point masses 1 m below each hinge.
+fn hinge_chain(n: usize) -> Model {
+    let mut b = ModelBuilder::new();
+    let mut parent = WORLD.to_string();
+    for k in 0..n {
+        let name = format!("link{k}");
+        b.body(&name, Inertia::point(1.0, Vec3::new(0.0, 0.0, -1.0)));
+        let place = if k == 0 {
+            Transform::identity()
+        } else {
+            Transform::from_translation(Vec3::new(0.0, 0.0, -1.0))
+        };
+        b.joint(
+            &name,
+            JointKind::Revolute { axis: Vec3::y() },
+            &parent,
+            &name,
+            place,
+        );
+        parent = name;
+    }
+    b.build().unwrap()
+}
+
+/// A constraint of [`sleigh`].
+#[derive(Clone, Copy)]
+enum Row {
+    /// A knife edge at x = the value (a row with state-dependent coefficients).
+    Knife(f64),
+    /// The heading driven at 0.5 rad/s (a row with constant coefficients).
+    Turn,
+}
+
+/// The Chaplygin-sleigh tree of the crate docs (carriers x, y, heading θ) with the given
+/// constraints, in order.
+fn sleigh(rows: &[Row]) -> Model {
+    let mut b = ModelBuilder::new();
+    b.body("x", Inertia::zero()).body("y", Inertia::zero());
+    b.body(
+        "sleigh",
+        Inertia::diagonal(1.5, Vec3::zeros(), 0.2, 0.2, 0.2),
+    );
+    let slide = |axis| JointKind::Prismatic { axis };
+    b.joint("x", slide(Vec3::x()), WORLD, "x", Transform::identity());
+    b.joint("y", slide(Vec3::y()), "x", "y", Transform::identity());
+    let hinge = JointKind::Revolute { axis: Vec3::z() };
+    b.joint("theta", hinge, "y", "sleigh", Transform::identity());
+    for row in rows {
+        match *row {
+            Row::Knife(at) => b.constraint(PointVelocity::knife_edge(
+                "knife",
+                "sleigh",
+                Vec3::new(at, 0.0, 0.0),
+                Vec3::y(),
+            )),
+            Row::Turn => b.constraint(DrivenJoint::new(
+                "turn",
+                "theta",
+                TimeFunction::new(|t| [0.5 * t, 0.5, 0.0]),
+            )),
+        };
+    }
+    b.build().unwrap()
+}
+
+fn mismatch(what: &'static str, expected: usize, found: usize) -> DynamicsError {
+    DynamicsError::WorkspaceMismatch {
+        what,
+        expected,
+        found,
+    }
+}
+
+/// Every entry point that takes a model and a workspace refuses a workspace made for other
+/// sizes, in both directions (before: a panic for a smaller workspace, results of the
+/// workspace's size for a larger one: `forward_dynamics` of a pendulum with a double
+/// pendulum's workspace gave two accelerations).
+#[test]
+fn a_workspace_of_other_sizes_is_refused() {
+    let (one, two) = (hinge_chain(1), hinge_chain(2));
+    for (model, other, n, n_other) in [(&two, &one, 2, 1), (&one, &two, 1, 2)] {
+        let mut ws = Workspace::new(other);
+        let x = vec![0.1; n];
+        let want = mismatch("bodies", n, n_other);
+        assert_eq!(e(forward_dynamics(model, &mut ws, &x, &x, &x)), want);
+        assert_eq!(e(forward_dynamics_crba(model, &mut ws, &x, &x, &x)), want);
+        assert_eq!(e(inverse_dynamics(model, &mut ws, &x, &x, &x)), want);
+        assert_eq!(e(bias(model, &mut ws, &x, &x)), want);
+        assert_eq!(e(gravity(model, &mut ws, &x)), want);
+        assert_eq!(e(mass_matrix(model, &mut ws, &x)), want);
+        assert_eq!(e(update_positions(model, &mut ws, &x)), want);
+        assert_eq!(e(update_kinematics(model, &mut ws, &x, &x)), want);
+        assert_eq!(e(update_velocities(model, &mut ws, &x)), want);
+        assert_eq!(e(aba_current(model, &mut ws, &x)), want);
+        assert_eq!(e(reduced_dynamics(model, &mut ws, 0.0, &x, &x, None)), want);
+        assert_eq!(e(velocities_from_pseudo(model, &mut ws, 0.0, &x, &x)), want);
+        assert_eq!(e(choose_partition(model, &mut ws, 0.0, &x)), want);
+        assert_eq!(e(partition_needs_switch(model, &mut ws)), want);
+        let mut v = x.clone();
+        assert_eq!(e(switch_partition(model, &mut ws, 0.0, &x, &mut v)), want);
+        assert_eq!(ws.check_sizes(model), Err(want.clone()));
+        assert_eq!(ws.check_sizes(other), Ok(()));
+        // The workspace still serves its own model.
+        let y = vec![0.1; n_other];
+        assert_eq!(
+            forward_dynamics(other, &mut ws, &y, &y, &y).unwrap().len(),
+            n_other
+        );
+    }
+    assert_eq!(
+        mismatch("bodies", 2, 1).to_string(),
+        "workspace does not fit the model: bodies 1 in the workspace, 2 in the model"
+    );
+
+    // Same bodies, other coordinates: a ball joint's three against a hinge's one.
+    let mut b = ModelBuilder::new();
+    b.body("link0", Inertia::point(1.0, Vec3::new(0.0, 0.0, -1.0)));
+    b.joint(
+        "link0",
+        JointKind::Spherical,
+        WORLD,
+        "link0",
+        Transform::identity(),
+    );
+    let ball = b.build().unwrap();
+    let mut ws = Workspace::new(&one);
+    assert_eq!(
+        e(forward_dynamics(
+            &ball, &mut ws, &[0.0; 3], &[0.0; 3], &[0.0; 3]
+        )),
+        mismatch("coordinates", 3, 1)
+    );
+}
+
+/// The reduced equations need the same constraint rows as well (before: a panic in nalgebra
+/// for a workspace without the knife edge, and a constant-coefficient row taken for the
+/// knife edge's when the two swap places); the tree's functions need only the tree.
+#[test]
+fn a_workspace_of_other_constraint_rows_is_refused() {
+    let free = sleigh(&[]);
+    let knifed = sleigh(&[Row::Knife(-0.3)]);
+    let driven = sleigh(&[Row::Turn]);
+    let both = sleigh(&[Row::Knife(-0.3), Row::Turn]);
+    let swapped = sleigh(&[Row::Turn, Row::Knife(-0.3)]);
+    let q = [0.1, 0.2, 0.3];
+    let cases = [
+        (&knifed, &free, mismatch("constraint rows", 1, 0)),
+        (&free, &knifed, mismatch("constraint rows", 0, 1)),
+        (
+            &driven,
+            &knifed,
+            mismatch("constant-coefficient constraint rows", 1, 0),
+        ),
+        (
+            &swapped,
+            &both,
+            mismatch("constant-coefficient constraint row", 0, 1),
+        ),
+    ];
+    for (model, other, want) in cases {
+        let mut ws = Workspace::new(other);
+        let v = vec![0.5; model.nv()];
+        assert_eq!(
+            e(reduced_dynamics(model, &mut ws, 0.0, &q, &v, None)),
+            want,
+            "{want}"
+        );
+        assert_eq!(e(velocities_from_pseudo(model, &mut ws, 0.0, &q, &v)), want);
+        assert_eq!(e(choose_partition(model, &mut ws, 0.0, &q)), want);
+        assert_eq!(e(set_partition(model, &mut ws, 0.0, &q, &["x"])), want);
+        assert_eq!(e(partition_needs_switch(model, &mut ws)), want);
+        // The tree is the same: its functions accept the workspace.
+        let u = [0.5; 3];
+        let mut fresh = Workspace::new(model);
+        assert_eq!(
+            forward_dynamics(model, &mut ws, &q, &u, &u).unwrap(),
+            forward_dynamics(model, &mut fresh, &q, &u, &u).unwrap()
+        );
+    }
+    // Models of the same sizes share a workspace: two knife edges at other places, and a
+    // driven heading with the knife edge in the same row order.
+    let elsewhere = sleigh(&[Row::Knife(0.4)]);
+    let both_elsewhere = sleigh(&[Row::Knife(0.4), Row::Turn]);
+    for (a, b) in [(&knifed, &elsewhere), (&both, &both_elsewhere)] {
+        let mut shared = Workspace::new(a);
+        let v = vec![0.5; a.nv()];
+        for m in [a, b, a] {
+            let mut fresh = Workspace::new(m);
+            let want = reduced_dynamics(m, &mut fresh, 0.2, &q, &v, None)
+                .unwrap()
+                .clone();
+            let got = reduced_dynamics(m, &mut shared, 0.2, &q, &v, None).unwrap();
+            assert_eq!(*got, want);
+        }
+    }
+}
+
+/// The functions that return their result directly panic with the mismatch (before:
+/// `crba` of a pendulum with a double pendulum's workspace returned a 2 × 2 matrix).
+#[test]
+#[should_panic(
+    expected = "workspace does not fit the model: bodies 2 in the workspace, 1 in the model"
+)]
+fn crba_panics_for_a_workspace_of_other_sizes() {
+    let (one, two) = (hinge_chain(1), hinge_chain(2));
+    let mut ws = Workspace::new(&two);
+    update_positions(&two, &mut ws, &[0.1, 0.2]).unwrap();
+    let _ = crba(&one, &mut ws);
+}
+
+#[test]
+#[should_panic(
+    expected = "workspace does not fit the model: bodies 1 in the workspace, 2 in the model"
+)]
+fn update_structural_panics_for_a_workspace_of_other_sizes() {
+    let (one, two) = (hinge_chain(1), hinge_chain(2));
+    let mut ws = Workspace::new(&one);
+    update_kinematics(&one, &mut ws, &[0.1], &[0.2]).unwrap();
+    update_structural(&two, &mut ws);
+}
+
+#[test]
+#[should_panic(
+    expected = "workspace does not fit the model: bodies 2 in the workspace, 1 in the model"
+)]
+fn kinetic_energy_panics_for_a_workspace_of_other_sizes() {
+    let (one, two) = (hinge_chain(1), hinge_chain(2));
+    let mut ws = Workspace::new(&two);
+    update_kinematics(&two, &mut ws, &[0.1, 0.2], &[0.3, 0.4]).unwrap();
+    let _ = kinetic_energy(&one, &ws);
 }

@@ -35,7 +35,6 @@ pub(crate) struct Reduced {
     pub a: DMatrix<f64>,
     pub b: DVector<f64>,
     pub gamma: DVector<f64>,
-    pub row_owner: Vec<usize>,
     /// Rows of $A$ with constant coefficients, in their pivot order, then the others.
     pub r0: Vec<usize>,
     pub r1: Vec<usize>,
@@ -127,13 +126,13 @@ impl Reduced {
     pub(crate) fn new(model: &Model) -> Self {
         let (m, nu) = (model.n_constraint_rows(), model.nu());
         let nv = nu - m;
-        let mut row_owner = Vec::with_capacity(m);
         let (mut r0, mut r1) = (Vec::with_capacity(m), Vec::with_capacity(m));
-        for (i, c) in model.constraints().iter().enumerate() {
+        let mut row = 0;
+        for c in model.constraints() {
             for _ in 0..c.dim() {
                 let list = if c.constant_rows() { &mut r0 } else { &mut r1 };
-                list.push(row_owner.len());
-                row_owner.push(i);
+                list.push(row);
+                row += 1;
             }
         }
         let (m0, m1) = (r0.len(), r1.len());
@@ -143,7 +142,6 @@ impl Reduced {
             a: DMatrix::zeros(m, nu),
             b: DVector::zeros(m),
             gamma: DVector::zeros(m),
-            row_owner,
             r0,
             r1,
             indep: (0..nv).collect(),
@@ -305,9 +303,13 @@ impl Reduced {
                 }
             }
         }
+        // The owners from the model (a workspace serves every model of its row layout).
+        let owners = model
+            .constraints()
+            .iter()
+            .flat_map(|c| std::iter::repeat_n(c.name(), c.dim()));
         let mut names: Vec<String> = Vec::new();
-        for (r, _) in involved.iter().enumerate().filter(|(_, f)| **f) {
-            let name = model.constraints()[self.row_owner[r]].name();
+        for (name, _) in owners.zip(&involved).filter(|(_, f)| **f) {
             if !names.iter().any(|n| n == name) {
                 names.push(name.to_string());
             }

@@ -138,13 +138,16 @@ fn add_combination<'a>(x: &mut [f64], n: usize, term: impl Fn(usize) -> (&'a [f6
 }
 
 /// Chooses the independent velocities by complete pivoting on $A(q, t)$ (largest pivots
-/// become dependent). Errors name redundant or conflicting constraints.
+/// become dependent). Errors name redundant or conflicting constraints; a workspace that
+/// does not fit the model gives [`DynamicsError::WorkspaceMismatch`] (as do the other
+/// functions of this module that take the model).
 pub fn choose_partition(
     model: &Model,
     ws: &mut Workspace,
     t: f64,
     q: &[f64],
 ) -> Result<(), DynamicsError> {
+    ws.check_sizes(model)?;
     update_positions(model, ws, q)?;
     fill_constraints(model, ws, t);
     let red = &mut ws.red;
@@ -167,6 +170,7 @@ pub fn set_partition(
     q: &[f64],
     independent: &[&str],
 ) -> Result<(), DynamicsError> {
+    ws.check_sizes(model)?;
     let mut idx = Vec::with_capacity(independent.len());
     for name in independent {
         idx.push(
@@ -216,6 +220,18 @@ pub fn velocities_from_pseudo(
     q: &[f64],
     v: &[f64],
 ) -> Result<(), DynamicsError> {
+    ws.check_sizes(model)?;
+    pseudo_to_joint(model, ws, t, q, v)
+}
+
+/// [`velocities_from_pseudo`] on a workspace known to fit the model.
+fn pseudo_to_joint(
+    model: &Model,
+    ws: &mut Workspace,
+    t: f64,
+    q: &[f64],
+    v: &[f64],
+) -> Result<(), DynamicsError> {
     check_input("v", v, model.nv())?;
     let mut clock = Clock::start();
     if ws.red.chosen {
@@ -258,6 +274,13 @@ pub fn velocities_from_pseudo(
 /// ([`Workspace::udot_full`]); [`Workspace::mass_matrix`] is current only after
 /// [`MassProjection::JointSpace`] (or [`crba`]). Without constraints $G = I$ and this is
 /// forward dynamics by CRBA. Allocation-free.
+///
+/// # Errors
+///
+/// Bad inputs ([`DynamicsError::Dimension`], [`NonFinite`](DynamicsError::NonFinite)), a
+/// workspace of other sizes ([`WorkspaceMismatch`](DynamicsError::WorkspaceMismatch)), the
+/// partition's and the mass matrices' failures, a failing or non-finite force element
+/// ([`ForceElement`](DynamicsError::ForceElement)).
 pub fn reduced_dynamics<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -266,10 +289,11 @@ pub fn reduced_dynamics<'w>(
     v: &[f64],
     tau: Option<&[f64]>,
 ) -> Result<&'w DVector<f64>, DynamicsError> {
+    ws.check_sizes(model)?;
     if let Some(tau) = tau {
         check_input("tau", tau, model.nu())?;
     }
-    velocities_from_pseudo(model, ws, t, q, v)?;
+    pseudo_to_joint(model, ws, t, q, v)?;
     let u = std::mem::replace(&mut ws.red.u, DVector::zeros(0));
     let result = reduced_with_u(model, ws, t, q, u.as_slice(), tau);
     ws.red.u = u;
@@ -419,6 +443,7 @@ fn combine_columns(out: &mut [f64], base: &[f64], g: &DMatrix<f64>, x: &[f64]) {
 /// [`reduced_dynamics`] or [`velocities_from_pseudo`]). Costs one complete-pivoting
 /// elimination; call it once per accepted step, not per evaluation.
 pub fn partition_needs_switch(model: &Model, ws: &mut Workspace) -> Result<bool, DynamicsError> {
+    ws.check_sizes(model)?;
     let red = &mut ws.red;
     if red.m == 0 {
         return Ok(false);
@@ -451,6 +476,10 @@ pub fn switch_partition(
 
 /// Pseudo-velocities for given joint velocities $u$ under the current partition: the
 /// independent components (the dependent ones are implied by the constraints).
+///
+/// # Panics
+///
+/// If `u` is shorter than the workspace's nu or `v` than its nv.
 pub fn pseudo_from_velocities(ws: &Workspace, u: &[f64], v: &mut [f64]) {
     for (j, &col) in ws.red.indep.iter().enumerate() {
         v[j] = u[col];
