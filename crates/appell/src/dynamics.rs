@@ -13,7 +13,7 @@
 
 use nalgebra::{Const, DVector, Matrix6, SMatrix, Vector6};
 
-use crate::error::{DynamicsError, check_input};
+use crate::error::{DynamicsError, all_finite, check_input, check_result, non_finite_result};
 use crate::kinematics::{column, update_kinematics, update_positions};
 use crate::model::Model;
 use crate::plan::Shape;
@@ -213,7 +213,9 @@ enum Out {
 /// # Errors
 ///
 /// [`DynamicsError::Dimension`], [`NonFinite`](DynamicsError::NonFinite) for bad inputs,
-/// [`WorkspaceMismatch`](DynamicsError::WorkspaceMismatch).
+/// [`WorkspaceMismatch`](DynamicsError::WorkspaceMismatch),
+/// [`NonFiniteExternalForce`](DynamicsError::NonFiniteExternalForce), and
+/// [`NonFiniteResult`](DynamicsError::NonFiniteResult) when $h$ overflows.
 pub fn bias<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -222,10 +224,12 @@ pub fn bias<'w>(
 ) -> Result<&'w DVector<f64>, DynamicsError> {
     update_kinematics(model, ws, q, u)?;
     rnea_into(model, ws, None, true, true, Out::Bias);
+    check_result(model, ws, "h", ws.h.as_slice(), true)?;
     Ok(&ws.h)
 }
 
-/// Bias forces on the current kinematics (no kinematics update).
+/// Bias forces on the current kinematics (no kinematics update). Not checked for
+/// finiteness ([`bias`] is).
 ///
 /// # Panics
 ///
@@ -248,7 +252,7 @@ pub(crate) fn inverse_dynamics_current(model: &Model, ws: &mut Workspace, udot: 
 ///
 /// # Errors
 ///
-/// As [`bias`].
+/// As [`bias`] (without the external forces).
 pub fn gravity<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -256,6 +260,13 @@ pub fn gravity<'w>(
 ) -> Result<&'w DVector<f64>, DynamicsError> {
     update_positions(model, ws, q)?;
     rnea_into(model, ws, None, true, false, Out::Gravity);
+    check_result(
+        model,
+        ws,
+        "gravity forces",
+        ws.gravity_tau.as_slice(),
+        false,
+    )?;
     Ok(&ws.gravity_tau)
 }
 
@@ -276,6 +287,7 @@ pub fn inverse_dynamics<'w>(
     check_input("udot", udot, model.nu())?;
     update_kinematics(model, ws, q, u)?;
     rnea_into(model, ws, Some(udot), true, true, Out::Tau);
+    check_result(model, ws, "tau", ws.tau.as_slice(), true)?;
     Ok(&ws.tau)
 }
 
@@ -283,14 +295,16 @@ pub fn inverse_dynamics<'w>(
 ///
 /// # Errors
 ///
-/// As [`gravity`].
+/// As [`gravity`]; an overflow is reported for `"M"`, at its column-major index.
 pub fn mass_matrix<'w>(
     model: &Model,
     ws: &'w mut Workspace,
     q: &[f64],
 ) -> Result<&'w nalgebra::DMatrix<f64>, DynamicsError> {
     update_positions(model, ws, q)?;
-    Ok(crba(model, ws))
+    crba(model, ws);
+    check_result(model, ws, "M", ws.mass.as_slice(), false)?;
+    Ok(&ws.mass)
 }
 
 /// Forward dynamics $\dot u = M^{-1}(\tau - h)$ by the articulated-body algorithm
@@ -304,7 +318,10 @@ pub fn mass_matrix<'w>(
 ///
 /// [`DynamicsError::Dimension`], [`NonFinite`](DynamicsError::NonFinite) for bad inputs;
 /// [`WorkspaceMismatch`](DynamicsError::WorkspaceMismatch);
-/// [`SingularInertia`](DynamicsError::SingularInertia).
+/// [`SingularInertia`](DynamicsError::SingularInertia);
+/// [`NonFiniteExternalForce`](DynamicsError::NonFiniteExternalForce) for a NaN or infinite
+/// force of [`Workspace::apply_force`]; [`NonFiniteResult`](DynamicsError::NonFiniteResult)
+/// when $\dot u$ (or an articulated inertia) overflows.
 pub fn forward_dynamics<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -316,6 +333,7 @@ pub fn forward_dynamics<'w>(
     check_input("tau", tau, model.nu())?;
     update_kinematics(model, ws, q, u)?;
     aba(model, ws, tau)?;
+    check_result(model, ws, "udot", ws.udot.as_slice(), true)?;
     Ok(&ws.udot)
 }
 
@@ -328,7 +346,25 @@ pub fn forward_dynamics<'w>(
 pub fn aba_current(model: &Model, ws: &mut Workspace, tau: &[f64]) -> Result<(), DynamicsError> {
     ws.check_tree(model)?;
     check_input("tau", tau, model.nu())?;
-    aba(model, ws, tau)
+    aba(model, ws, tau)?;
+    check_result(model, ws, "udot", ws.udot.as_slice(), true)
+}
+
+/// The error of an articulated inertia that could not be inverted at body `i`: an
+/// overflow if it has non-finite entries, else a singular inertia.
+#[cold]
+fn singular_at(model: &Model, ws: &Workspace, i: usize) -> DynamicsError {
+    let art = ws.art[i].as_slice();
+    match art.iter().find(|v| !v.is_finite()) {
+        Some(&value) => DynamicsError::NonFiniteResult {
+            what: "articulated inertia",
+            index: i,
+            value,
+        },
+        None => DynamicsError::SingularInertia {
+            joint: model.bodies[i].joint.name.clone(),
+        },
+    }
 }
 
 /// [`aba_current`] without its checks.
@@ -351,9 +387,7 @@ fn aba(model: &Model, ws: &mut Workspace, tau: &[f64]) -> Result<(), DynamicsErr
             _ => unreachable!("joints have 1, 3 or 6 velocities"),
         };
         if !ok {
-            return Err(DynamicsError::SingularInertia {
-                joint: model.bodies[i].joint.name.clone(),
-            });
+            return Err(singular_at(model, ws, i));
         }
     }
     let a_world = Motion::new(Vec3::zeros(), -model.gravity);
@@ -526,7 +560,8 @@ fn invert_spd<const N: usize>(d: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, 
 ///
 /// As [`forward_dynamics`], with
 /// [`MassMatrixNotPositiveDefinite`](DynamicsError::MassMatrixNotPositiveDefinite) for
-/// a singular $M$.
+/// a singular $M$ (an overflowed one is [`NonFiniteResult`](DynamicsError::NonFiniteResult)
+/// for `"M"`).
 pub fn forward_dynamics_crba<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -544,9 +579,11 @@ pub fn forward_dynamics_crba<'w>(
     }
     let n = model.nu();
     ws.chol.copy_from(&ws.mass);
-    cholesky_factor(ws.chol.as_mut_slice(), n)
-        .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
+    if cholesky_factor(ws.chol.as_mut_slice(), n).is_none() {
+        return Err(not_positive_definite(model, ws));
+    }
     cholesky_solve_packed(ws.chol.as_slice(), n, ws.udot.as_mut_slice());
+    check_result(model, ws, "udot", ws.udot.as_slice(), true)?;
     Ok(&ws.udot)
 }
 
@@ -688,6 +725,17 @@ where
             s -= l[(k, i)] * b[k];
         }
         b[i] = s * (1.0 / l[(i, i)]);
+    }
+}
+
+/// The error of a mass matrix $M$ whose Cholesky factorisation failed: an overflow if it
+/// has non-finite entries, else not positive definite.
+#[cold]
+pub(crate) fn not_positive_definite(model: &Model, ws: &Workspace) -> DynamicsError {
+    if all_finite(ws.mass.as_slice()) {
+        DynamicsError::MassMatrixNotPositiveDefinite
+    } else {
+        non_finite_result(model, ws, "M", ws.mass.as_slice(), false)
     }
 }
 

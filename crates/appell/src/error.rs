@@ -270,6 +270,29 @@ pub enum DynamicsError {
         /// The workspace's value.
         found: usize,
     },
+    /// An external force applied to the workspace
+    /// ([`Workspace::apply_force`](crate::Workspace::apply_force),
+    /// [`apply_torque`](crate::Workspace::apply_torque)) has a NaN or infinite component.
+    #[error("external force on body '{body}' is not finite ({value})")]
+    NonFiniteExternalForce {
+        /// The body the force acts on.
+        body: String,
+        /// The first non-finite component (torque about the reference point first, then
+        /// force).
+        value: f64,
+    },
+    /// A result came out NaN or infinite from finite inputs: the computation overflowed
+    /// (inputs of extreme magnitude, such as velocities of $10^{200}$).
+    #[error("{what}[{index}] is not finite ({value}): the computation overflowed")]
+    NonFiniteResult {
+        /// Which result (`"udot"`, `"tau"`, `"h"`, `"gravity forces"`, `"M"`, `"vdot"`, ...).
+        what: &'static str,
+        /// Index of the first bad entry (column-major for a matrix; the body for
+        /// `"articulated inertia"`).
+        index: usize,
+        /// The value.
+        value: f64,
+    },
     /// A force element failed.
     #[error("force element '{element}': {fault}")]
     ForceElement {
@@ -297,4 +320,70 @@ pub(crate) fn check_input(
         return Err(DynamicsError::NonFinite { what, index, value });
     }
     Ok(())
+}
+
+/// Whether every entry of `x` is finite. The common case is one branch-free pass, four lanes
+/// at a time: `0 x` is zero for finite `x` and NaN otherwise.
+#[inline]
+pub(crate) fn all_finite(x: &[f64]) -> bool {
+    let mut acc = [0.0f64; 4];
+    let mut chunks = x.chunks_exact(4);
+    for c in &mut chunks {
+        for (a, v) in acc.iter_mut().zip(c) {
+            *a += 0.0 * v;
+        }
+    }
+    let tail = chunks.remainder().iter().fold(0.0, |s, &v| s + 0.0 * v);
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail == 0.0
+}
+
+/// The error for a result `x` (`what`) with a non-finite entry: the first non-finite external
+/// force of the workspace if `external` (the result includes them) and there is one, else
+/// [`DynamicsError::NonFiniteResult`] for the first bad entry of `x`. Error path only.
+#[cold]
+pub(crate) fn non_finite_result(
+    model: &crate::Model,
+    ws: &crate::Workspace,
+    what: &'static str,
+    x: &[f64],
+    external: bool,
+) -> DynamicsError {
+    if external {
+        for (b, f) in model.bodies().iter().zip(&ws.ext) {
+            if let Some(&value) = f
+                .angular
+                .iter()
+                .chain(f.linear.iter())
+                .find(|v| !v.is_finite())
+            {
+                return DynamicsError::NonFiniteExternalForce {
+                    body: b.name.clone(),
+                    value,
+                };
+            }
+        }
+    }
+    let (index, value) = x
+        .iter()
+        .copied()
+        .enumerate()
+        .find(|(_, v)| !v.is_finite())
+        .unwrap_or((0, f64::NAN));
+    DynamicsError::NonFiniteResult { what, index, value }
+}
+
+/// `Ok` if every entry of the result `x` is finite, else the error of [`non_finite_result`].
+#[inline]
+pub(crate) fn check_result(
+    model: &crate::Model,
+    ws: &crate::Workspace,
+    what: &'static str,
+    x: &[f64],
+    external: bool,
+) -> Result<(), DynamicsError> {
+    if all_finite(x) {
+        Ok(())
+    } else {
+        Err(non_finite_result(model, ws, what, x, external))
+    }
 }

@@ -20,7 +20,9 @@ use crate::integrate::{
     RunSummary, Settings, Simulation, Stepper,
 };
 use crate::model::Model;
-use crate::reduced::{partition_needs_switch, reduced_dynamics, switch_partition};
+use crate::reduced::{
+    partition_needs_switch, reduced_dynamics, reduced_unprobed, switch_partition,
+};
 use crate::state::State;
 use crate::workspace::Workspace;
 
@@ -151,8 +153,10 @@ impl OdeSystem for MultibodySystem<'_> {
         let nq = self.model.nq();
         let (q, v) = y.split_at(nq);
         let mut ws = self.ws.borrow_mut();
-        let vdot = reduced_dynamics(self.model, &mut ws, t, q, v, None)?;
-        dydt[nq..].copy_from_slice(vdot.as_slice());
+        // Without the finiteness check of the results: the integrator checks the derivative
+        // (a trial step with a non-finite one is rejected, not fatal).
+        reduced_unprobed(self.model, &mut ws, t, q, v, None)?;
+        dydt[nq..].copy_from_slice(ws.red.vdot.as_slice());
         // q and the joint velocities are those just evaluated: the angle rates from the
         // positions pass's sines and cosines.
         let (qdot, _) = dydt.split_at_mut(nq);

@@ -1043,3 +1043,149 @@ fn kinetic_energy_panics_for_a_workspace_of_other_sizes() {
     update_kinematics(&two, &mut ws, &[0.1, 0.2], &[0.3, 0.4]).unwrap();
     let _ = kinetic_energy(&one, &ws);
 }
+
+// ---------------------------------------------------------------- non-finite results
+
+/// Asserts a `NonFiniteResult` for `what`.
+fn assert_overflow(err: DynamicsError, what: &str) {
+    match err {
+        DynamicsError::NonFiniteResult { what: w, value, .. } => {
+            assert_eq!(w, what);
+            assert!(!value.is_finite(), "{value}");
+        }
+        other => panic!("expected NonFiniteResult for {what}, got {other:?}"),
+    }
+}
+
+/// A NaN external force is an error, not `Ok(NaN)` (before: ABA, CRBA and RNEA returned
+/// NaN accelerations and forces).
+#[test]
+fn a_non_finite_external_force_is_an_error() {
+    let m = hinge_chain(2);
+    let mut ws = Workspace::new(&m);
+    let z = [0.0; 2];
+    let lower = m.body_id("link1").unwrap();
+    for bad in [f64::NAN, f64::INFINITY] {
+        update_kinematics(&m, &mut ws, &z, &z).unwrap();
+        ws.apply_force(lower, &Vec3::zeros(), &Vec3::new(bad, 0.0, 0.0));
+        let want = |err: DynamicsError| match err {
+            DynamicsError::NonFiniteExternalForce { body, value } => {
+                assert_eq!(body, "link1");
+                assert!(!value.is_finite());
+            }
+            other => panic!("expected NonFiniteExternalForce, got {other:?}"),
+        };
+        want(e(forward_dynamics(&m, &mut ws, &z, &z, &z)));
+        want(e(aba_current(&m, &mut ws, &z)));
+        want(e(forward_dynamics_crba(&m, &mut ws, &z, &z, &z)));
+        want(e(inverse_dynamics(&m, &mut ws, &z, &z, &z)));
+        want(e(bias(&m, &mut ws, &z, &z)));
+        // Gravity forces do not include external forces.
+        assert!(
+            gravity(&m, &mut ws, &z)
+                .unwrap()
+                .iter()
+                .all(|x| x.is_finite())
+        );
+        ws.clear_external_forces();
+    }
+    assert_eq!(
+        DynamicsError::NonFiniteExternalForce {
+            body: "link1".into(),
+            value: f64::NAN
+        }
+        .to_string(),
+        "external force on body 'link1' is not finite (NaN)"
+    );
+    // Cleared, everything is finite again.
+    assert!(
+        forward_dynamics(&m, &mut ws, &z, &z, &z)
+            .unwrap()
+            .iter()
+            .all(|x| x.is_finite())
+    );
+}
+
+/// Finite inputs so large that the computation overflows give `NonFiniteResult` in every
+/// path (before: `Ok` with NaN or infinite entries).
+#[test]
+fn overflowing_inputs_are_an_error() {
+    let m = hinge_chain(2);
+    let mut ws = Workspace::new(&m);
+    let (z, fast) = ([0.0; 2], [1e200; 2]);
+    assert_overflow(e(forward_dynamics(&m, &mut ws, &z, &fast, &z)), "udot");
+    assert_overflow(e(forward_dynamics_crba(&m, &mut ws, &z, &fast, &z)), "udot");
+    assert_overflow(e(inverse_dynamics(&m, &mut ws, &z, &fast, &z)), "tau");
+    assert_overflow(e(bias(&m, &mut ws, &z, &fast)), "h");
+    assert_overflow(
+        e(reduced_dynamics(&m, &mut ws, 0.0, &z, &fast, None)),
+        "vdot",
+    );
+    let huge = [1.7e308, -1.7e308];
+    assert_overflow(
+        e(forward_dynamics(&m, &mut ws, &[0.1, 0.2], &z, &huge)),
+        "udot",
+    );
+    assert_overflow(
+        e(inverse_dynamics(&m, &mut ws, &[0.1, 0.2], &z, &huge)),
+        "tau",
+    );
+    // With constraints: the sleigh at speeds of 1e200.
+    let s = sleigh(&[Row::Knife(-0.3)]);
+    let mut wss = Workspace::new(&s);
+    assert_overflow(
+        e(reduced_dynamics(
+            &s,
+            &mut wss,
+            0.0,
+            &[0.0; 3],
+            &[1e200; 2],
+            None,
+        )),
+        "vdot",
+    );
+
+    // A slider 1e200 m from the hinge: its inertia about the reference point overflows.
+    let mut b = ModelBuilder::new();
+    b.body("arm", Inertia::point(1.0, Vec3::new(0.0, 0.0, -1.0)));
+    b.body(
+        "slider",
+        Inertia::diagonal(1.0, Vec3::zeros(), 0.1, 0.1, 0.1),
+    );
+    b.joint(
+        "hinge",
+        JointKind::Revolute { axis: Vec3::y() },
+        WORLD,
+        "arm",
+        Transform::identity(),
+    );
+    b.joint(
+        "slide",
+        JointKind::Prismatic { axis: Vec3::x() },
+        "arm",
+        "slider",
+        Transform::identity(),
+    );
+    let far = b.build().unwrap();
+    let mut wf = Workspace::new(&far);
+    let q = [0.1, 1e200];
+    assert_overflow(e(mass_matrix(&far, &mut wf, &q)), "M");
+    assert_overflow(e(forward_dynamics_crba(&far, &mut wf, &q, &z, &z)), "M");
+    assert_overflow(e(reduced_dynamics(&far, &mut wf, 0.0, &q, &z, None)), "M");
+    assert_overflow(
+        e(forward_dynamics(&far, &mut wf, &q, &z, &z)),
+        "articulated inertia",
+    );
+    assert!(
+        DynamicsError::NonFiniteResult {
+            what: "udot",
+            index: 1,
+            value: f64::NAN
+        }
+        .to_string()
+        .starts_with("udot[1] is not finite (NaN)")
+    );
+    // The workspaces are still usable.
+    assert!(forward_dynamics(&m, &mut ws, &z, &z, &z).is_ok());
+    assert!(forward_dynamics(&far, &mut wf, &[0.1, 2.0], &z, &z).is_ok());
+}

@@ -27,8 +27,9 @@ pub(crate) use elimination::Reduced;
 
 use crate::dynamics::{
     bias_current, cholesky_factor, cholesky_solve_packed, crba, inverse_dynamics_current,
+    not_positive_definite,
 };
-use crate::error::{DynamicsError, check_input};
+use crate::error::{DynamicsError, all_finite, check_input, check_result, non_finite_result};
 use crate::kinematics::{update_positions, update_velocities};
 use crate::model::Model;
 use crate::timing::{Clock, Phase};
@@ -280,7 +281,9 @@ fn pseudo_to_joint(
 /// Bad inputs ([`DynamicsError::Dimension`], [`NonFinite`](DynamicsError::NonFinite)), a
 /// workspace of other sizes ([`WorkspaceMismatch`](DynamicsError::WorkspaceMismatch)), the
 /// partition's and the mass matrices' failures, a failing or non-finite force element
-/// ([`ForceElement`](DynamicsError::ForceElement)).
+/// ([`ForceElement`](DynamicsError::ForceElement)), and
+/// [`NonFiniteResult`](DynamicsError::NonFiniteResult) when a mass matrix, $\dot v$ or
+/// $\dot u$ overflows (inputs of extreme magnitude).
 pub fn reduced_dynamics<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -289,6 +292,25 @@ pub fn reduced_dynamics<'w>(
     v: &[f64],
     tau: Option<&[f64]>,
 ) -> Result<&'w DVector<f64>, DynamicsError> {
+    reduced_unprobed(model, ws, t, q, v, tau)?;
+    check_result(model, ws, "vdot", ws.red.vdot.as_slice(), false)?;
+    if ws.red.m > 0 {
+        check_result(model, ws, "udot", ws.red.udot.as_slice(), false)?;
+    }
+    Ok(&ws.red.vdot)
+}
+
+/// [`reduced_dynamics`] without the check of its results for finiteness: the system's
+/// right-hand side, whose integrator checks the derivative itself (and rejects a trial step
+/// that gives a non-finite one).
+pub(crate) fn reduced_unprobed(
+    model: &Model,
+    ws: &mut Workspace,
+    t: f64,
+    q: &[f64],
+    v: &[f64],
+    tau: Option<&[f64]>,
+) -> Result<(), DynamicsError> {
     ws.check_sizes(model)?;
     if let Some(tau) = tau {
         check_input("tau", tau, model.nu())?;
@@ -297,8 +319,7 @@ pub fn reduced_dynamics<'w>(
     let u = std::mem::replace(&mut ws.red.u, DVector::zeros(0));
     let result = reduced_with_u(model, ws, t, q, u.as_slice(), tau);
     ws.red.u = u;
-    result?;
-    Ok(&ws.red.vdot)
+    result
 }
 
 fn reduced_with_u(
@@ -317,8 +338,9 @@ fn reduced_with_u(
         crba(model, ws);
         clock.lap(Phase::MassMatrix);
         ws.chol.copy_from(&ws.mass);
-        cholesky_factor(ws.chol.as_mut_slice(), nu)
-            .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
+        if cholesky_factor(ws.chol.as_mut_slice(), nu).is_none() {
+            return Err(not_positive_definite(model, ws));
+        }
         nu
     } else {
         match ws.red.projection {
@@ -335,7 +357,14 @@ fn reduced_with_u(
         let nv = ws.red.mred.nrows();
         let fac = &mut ws.chol.as_mut_slice()[..nv * nv];
         fac.copy_from_slice(ws.red.mred.as_slice());
-        cholesky_factor(fac, nv).ok_or(DynamicsError::ReducedMassNotPositiveDefinite)?;
+        if cholesky_factor(fac, nv).is_none() {
+            let mred = ws.red.mred.as_slice();
+            return Err(if all_finite(mred) {
+                DynamicsError::ReducedMassNotPositiveDefinite
+            } else {
+                non_finite_result(model, ws, "reduced mass matrix", mred, false)
+            });
+        }
         nv
     };
     clock.lap(Phase::Solve);
