@@ -676,3 +676,92 @@ fn auto_method_is_dopri5_on_a_non_stiff_model() {
     assert_eq!(a, d);
     assert_eq!(a.len(), 501);
 }
+
+fn ignore(_: &Model, _: &Workspace, _: f64, _: &[f64], _: &[f64], _: &[f64]) -> ControlFlow<()> {
+    ControlFlow::Continue(())
+}
+
+/// A state whose q and v have the wrong lengths is refused before the run, naming which,
+/// even when their total is right (before: q of length 3 and v of length 1 for the 2 + 2
+/// double pendulum ran, q[2] taken as v[0]).
+#[test]
+fn a_wrongly_split_state_is_refused() {
+    let model = double_pendulum(None);
+    for (nq, nv, what, expected, found) in [
+        (3, 1, "state.q", 2, 3),
+        (1, 3, "state.q", 2, 1),
+        (2, 1, "state.v", 2, 1),
+        (2, 3, "state.v", 2, 3),
+    ] {
+        let state = State {
+            t: 0.0,
+            q: vec![0.1; nq],
+            v: vec![0.0; nv],
+        };
+        let mut samples = 0;
+        let mut count = |_: &Model, _: &Workspace, _: f64, _: &[f64], _: &[f64], _: &[f64]| {
+            samples += 1;
+            ControlFlow::Continue(())
+        };
+        let err = simulate(&model, &state, 0.1, &options(), &mut count).unwrap_err();
+        match &err {
+            IntegrateError::DimensionMismatch {
+                what: w,
+                expected: e,
+                found: f,
+            } => assert_eq!((*w, *e, *f), (what, expected, found)),
+            other => panic!("expected DimensionMismatch, got {other:?}"),
+        }
+        assert_eq!(samples, 0);
+        assert_eq!(
+            err.to_string(),
+            format!("dimension mismatch for {what}: expected {expected}, found {found}")
+        );
+    }
+}
+
+/// The Chaplygin sleigh of the crate docs.
+fn chaplygin_sleigh() -> Model {
+    let mut b = ModelBuilder::new();
+    b.body("x", Inertia::zero()).body("y", Inertia::zero());
+    b.body(
+        "sleigh",
+        Inertia::diagonal(1.5, Vec3::zeros(), 0.2, 0.2, 0.2),
+    );
+    let slide = |axis| JointKind::Prismatic { axis };
+    b.joint("x", slide(Vec3::x()), WORLD, "x", Transform::identity());
+    b.joint("y", slide(Vec3::y()), "x", "y", Transform::identity());
+    let hinge = JointKind::Revolute { axis: Vec3::z() };
+    b.joint("theta", hinge, "y", "sleigh", Transform::identity());
+    b.constraint(appell::PointVelocity::knife_edge(
+        "knife",
+        "sleigh",
+        Vec3::new(-0.3, 0.0, 0.0),
+        Vec3::y(),
+    ));
+    b.build().unwrap()
+}
+
+/// `State::neutral` of a constrained model has the pseudo-velocities, `nv` of them, and
+/// simulates (before: `v` had `nu` entries and the run failed with "right-hand side failed
+/// evaluating at t = 0", the size mismatch only in `source()`). The message for a state of
+/// joint velocities names `state.v` itself.
+#[test]
+fn the_neutral_state_of_a_constrained_model_simulates() {
+    let model = chaplygin_sleigh();
+    let state = State::neutral(&model);
+    assert_eq!((state.q.len(), state.v.len()), (3, 2));
+    let summary = simulate(&model, &state, 0.1, &options(), &mut ignore).unwrap();
+    assert_eq!(summary.samples, 11);
+    assert!(summary.y.iter().all(|x| *x == 0.0), "{:?}", summary.y);
+
+    let joint_velocities = State {
+        v: vec![0.0; model.nu()],
+        ..state
+    };
+    let err = simulate(&model, &joint_velocities, 0.1, &options(), &mut ignore).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "dimension mismatch for state.v: expected 2, found 3"
+    );
+}

@@ -195,10 +195,15 @@ impl<O: Observer + ?Sized> Recorder for ObserverRecorder<'_, '_, O> {
 
 /// Simulates `model` from `state` to `t_end`, calling `observer` at every sample.
 ///
-/// Errors are the integrator's (non-finite state, step-size underflow, too many steps, a
-/// stiff problem for an explicit method) or
-/// the model's (e.g. a Cardan singularity), each with the time and the last good state; what
-/// the observer received before stays with it.
+/// # Errors
+///
+/// Before the run, [`IntegrateError::DimensionMismatch`] for a state whose `q` is not
+/// [`Model::nq`] long (`what` = `"state.q"`) or whose `v` is not [`Model::nv`] long
+/// (`"state.v"`), and the integrator's [`InvalidSetting`](IntegrateError::InvalidSetting)s.
+/// During it the integrator's errors (non-finite state or derivative, step-size underflow,
+/// too many steps, a stiff problem for an explicit method) or the model's (e.g. a Cardan
+/// singularity, as [`IntegrateError::System`]), each with the time and the last good state;
+/// what the observer received before stays with it.
 pub fn simulate<O: Observer + ?Sized>(
     model: &Model,
     state: &State,
@@ -206,22 +211,22 @@ pub fn simulate<O: Observer + ?Sized>(
     options: &SimOptions,
     observer: &mut O,
 ) -> Result<RunSummary, IntegrateError<DynamicsError>> {
+    for (what, expected, found) in [
+        ("state.q", model.nq(), state.q.len()),
+        ("state.v", model.nv(), state.v.len()),
+    ] {
+        if found != expected {
+            return Err(IntegrateError::DimensionMismatch {
+                what,
+                expected,
+                found,
+            });
+        }
+    }
     let mut sys = MultibodySystem::new(model);
     let mut y0 = state.q.clone();
     y0.extend_from_slice(&state.v);
     let dim = sys.dim();
-    if y0.len() != dim {
-        return Err(IntegrateError::System {
-            t: state.t,
-            t_eval: state.t,
-            y: y0.clone(),
-            source: DynamicsError::Dimension {
-                what: "state (q, v)",
-                expected: dim,
-                got: y0.len(),
-            },
-        });
-    }
     let hook_ws = sys.workspace();
     let nq = model.nq();
     let mut rec = ObserverRecorder {

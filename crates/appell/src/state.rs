@@ -14,12 +14,21 @@ pub struct State {
 }
 
 impl State {
-    /// The state at rest in the neutral configuration of a model without constraints.
+    /// The neutral state at $t = 0$: every coordinate zero (length [`Model::nq`]) and every
+    /// independent velocity zero (length [`Model::nv`], which is [`Model::nu`] without
+    /// constraints). Without constraints, and with constraints whose right-hand sides $b$ are
+    /// zero there, it is at rest; a constraint that prescribes motion ($u = G v + g$ with
+    /// $g \neq 0$, such as a [`DrivenJoint`](crate::DrivenJoint) moving at $t = 0$) moves
+    /// the dependent velocities.
+    ///
+    /// [`Model::nq`]: crate::Model::nq
+    /// [`Model::nv`]: crate::Model::nv
+    /// [`Model::nu`]: crate::Model::nu
     pub fn neutral(model: &crate::Model) -> Self {
         Self {
             t: 0.0,
             q: vec![0.0; model.nq()],
-            v: vec![0.0; model.nu()],
+            v: vec![0.0; model.nv()],
         }
     }
 }
