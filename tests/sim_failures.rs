@@ -765,3 +765,24 @@ fn the_neutral_state_of_a_constrained_model_simulates() {
         "dimension mismatch for state.v: expected 2, found 3"
     );
 }
+
+/// With `t_end` off the sample grid the last sample is the last grid point before it, and the
+/// end state is only in the summary (as `simulate` and `SimOptions::sample_rate` document); on
+/// the grid `t_end` is sampled.
+#[test]
+fn the_last_sample_is_the_last_grid_point_not_after_t_end() {
+    let model = double_pendulum(None);
+    for (t_end, samples, last) in [(0.995, 100, 0.99), (1.0, 101, 1.0), (2.0, 201, 2.0)] {
+        let mut seen = Vec::new();
+        let mut record = |_: &Model, _: &Workspace, t: f64, _: &[f64], _: &[f64], _: &[f64]| {
+            seen.push(t);
+            ControlFlow::Continue(())
+        };
+        let summary = simulate(&model, &swinging(), t_end, &options(), &mut record).unwrap();
+        assert_eq!(summary.samples, samples, "t_end = {t_end}");
+        assert_eq!(seen.len(), samples);
+        assert!((seen[samples - 1] - last).abs() < 1e-12, "{seen:?}");
+        assert_eq!(summary.t, t_end);
+        assert_eq!(summary.y.len(), 4);
+    }
+}

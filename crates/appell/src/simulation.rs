@@ -78,7 +78,15 @@ pub struct SimOptions {
     pub method: Method,
     /// Integrator settings (tolerances, steps).
     pub settings: Settings,
-    /// Output samples per second (`None`: every accepted step).
+    /// Output samples per second (`None`: every accepted step, the last of which ends at
+    /// `t_end`).
+    ///
+    /// With a rate the samples are the grid points $t_k = t_0 + k/\text{rate}$ from $t_0$
+    /// up to the last one not after `t_end` (a grid point that rounding puts a few ulps past
+    /// `t_end` still counts, so $t_0 = 0$, `t_end` = 2 at 100 Hz gives 201 samples). When
+    /// `t_end` is not on the grid the observer never sees `t_end` itself: the run still
+    /// integrates to `t_end`, and the state there is only in the returned
+    /// [`RunSummary`] (`t` = `t_end`, `y` = $(q, v)$), with no evaluation of the workspace.
     pub sample_rate: Option<f64>,
     /// Check the partition's conditioning after each accepted step and switch when needed.
     pub switch_partitions: bool,
@@ -194,6 +202,12 @@ impl<O: Observer + ?Sized> Recorder for ObserverRecorder<'_, '_, O> {
 }
 
 /// Simulates `model` from `state` to `t_end`, calling `observer` at every sample.
+///
+/// The samples are those of [`SimOptions::sample_rate`]: with a rate, the grid points
+/// $t_0 + k/\text{rate}$ up to the last one not after `t_end`, so that when `t_end` is off
+/// the grid the last sample is before it (`t_end` = 0.995 at 100 Hz: the last sample is at
+/// 0.99). The run integrates to `t_end` all the same, and the returned [`RunSummary`] has
+/// `t` = `t_end` and the state there in `y` (the observer does not see it).
 ///
 /// # Errors
 ///
