@@ -109,7 +109,7 @@
 //! | pseudo-velocities and the reduced equations | [`reduced`]: [`choose_partition`](reduced::choose_partition), [`set_partition`](reduced::set_partition), [`velocities_from_pseudo`](reduced::velocities_from_pseudo), [`reduced_dynamics`](reduced::reduced_dynamics) ($\tilde M$ formed as [`MassProjection`](reduced::MassProjection) says, [`Workspace::set_mass_projection`]) |
 //! | time integration of any ODE | [`integrate`]: the `OdeSystem` trait, steppers `Dopri5`, `Dop853`, `Rk4`, `Radau5`, the `Simulation` driver (samples, events, hooks) |
 //! | simulating a model | [`simulation::simulate`] with [`SimOptions`](simulation::SimOptions) and an [`Observer`](simulation::Observer) (any `FnMut(&Model, &Workspace, t, q, u, v) -> ControlFlow<()>`), which sees the workspace evaluated at each sample |
-//! | errors | [`ModelError`] (building: unknown names, cycles, bad inertia, …), [`DynamicsError`] (evaluation: dimensions, Cardan singularity, singular or redundant constraints, force faults), `integrate::IntegrateError` (a run, with the last good state) |
+//! | errors | [`ModelError`] (building: unknown names, cycles, bad inertia, …), [`DynamicsError`] (evaluation: dimensions, a workspace of other sizes, non-finite inputs or results, Cardan singularity, singular or redundant constraints, force faults), `integrate::IntegrateError` (a run, with the last good state) |
 //!
 //! Units are SI (m, kg, s, rad, N, N·m); gravity is $(0, 0, -9.81)$ m/s² unless set with
 //! [`ModelBuilder::gravity`]. World and parent-frame vectors are plain, body-axes vectors are
