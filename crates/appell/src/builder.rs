@@ -392,6 +392,10 @@ impl ModelBuilder {
                     parameter: e.parameter,
                     violation: e.violation,
                 })?;
+            if c.constant_rows() {
+                let r = model.n_rows;
+                model.plan.constant_rows.extend(r..r + c.dim());
+            }
             model.n_rows += c.dim();
             model.constraints.push(c);
         }

@@ -13,7 +13,7 @@
 
 use nalgebra::{Const, DVector, Matrix6, SMatrix, Vector6};
 
-use crate::error::{DynamicsError, check_input};
+use crate::error::{DynamicsError, all_finite, check_input, check_result, non_finite_result};
 use crate::kinematics::{column, update_kinematics, update_positions};
 use crate::model::Model;
 use crate::plan::Shape;
@@ -58,7 +58,14 @@ fn jac_col(ws: &Workspace, k: usize) -> Motion {
 ///
 /// Precondition: [`update_positions`] or [`update_kinematics`] at the configuration.
 /// Output: [`Workspace::mass_matrix`] (full symmetric). Allocation-free.
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]; [`mass_matrix`] returns the
+/// error instead).
+#[track_caller]
 pub fn crba<'w>(model: &Model, ws: &'w mut Workspace) -> &'w nalgebra::DMatrix<f64> {
+    ws.assert_tree(model);
     composite_inertias(model, ws);
     let nu = ws.mass.nrows();
     let jac = ws.jac.as_slice().as_chunks::<6>().0;
@@ -200,8 +207,15 @@ enum Out {
 /// Bias forces $h(q, u) = C(q, u)\\,u + g(q) - \sum_e W_{P,e}^T P_e$ (inverse dynamics at
 /// $\dot u = 0$, including the workspace's external forces) by RNEA.
 ///
-/// Preconditions: `q`, `u` of the model's sizes, finite. Output: [`Workspace::bias`].
-/// Allocation-free.
+/// Preconditions: `q`, `u` of the model's sizes, finite; a workspace of the model's sizes.
+/// Output: [`Workspace::bias`]. Allocation-free.
+///
+/// # Errors
+///
+/// [`DynamicsError::Dimension`], [`NonFinite`](DynamicsError::NonFinite) for bad inputs,
+/// [`WorkspaceMismatch`](DynamicsError::WorkspaceMismatch),
+/// [`NonFiniteExternalForce`](DynamicsError::NonFiniteExternalForce), and
+/// [`NonFiniteResult`](DynamicsError::NonFiniteResult) when $h$ overflows.
 pub fn bias<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -210,11 +224,19 @@ pub fn bias<'w>(
 ) -> Result<&'w DVector<f64>, DynamicsError> {
     update_kinematics(model, ws, q, u)?;
     rnea_into(model, ws, None, true, true, Out::Bias);
+    check_result(model, ws, "h", ws.h.as_slice(), true)?;
     Ok(&ws.h)
 }
 
-/// Bias forces on the current kinematics (no kinematics update).
+/// Bias forces on the current kinematics (no kinematics update). Not checked for
+/// finiteness ([`bias`] is).
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]).
+#[track_caller]
 pub fn bias_current<'w>(model: &Model, ws: &'w mut Workspace) -> &'w DVector<f64> {
+    ws.assert_tree(model);
     rnea_into(model, ws, None, true, true, Out::Bias);
     &ws.h
 }
@@ -227,6 +249,10 @@ pub(crate) fn inverse_dynamics_current(model: &Model, ws: &mut Workspace, udot: 
 
 /// Generalized gravity $g(q) = -\sum_i W_{C,i}^T m_i\\, \mathbf g$ (inverse dynamics at zero
 /// velocity and acceleration, external forces excluded). Output: [`Workspace::gravity_forces`].
+///
+/// # Errors
+///
+/// As [`bias`] (without the external forces).
 pub fn gravity<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -234,11 +260,22 @@ pub fn gravity<'w>(
 ) -> Result<&'w DVector<f64>, DynamicsError> {
     update_positions(model, ws, q)?;
     rnea_into(model, ws, None, true, false, Out::Gravity);
+    check_result(
+        model,
+        ws,
+        "gravity forces",
+        ws.gravity_tau.as_slice(),
+        false,
+    )?;
     Ok(&ws.gravity_tau)
 }
 
 /// Inverse dynamics $\tau = M \dot u + h$ by RNEA (Featherstone 2008, §5.3).
 /// Output: [`Workspace::tau`]. Allocation-free.
+///
+/// # Errors
+///
+/// As [`bias`]; `udot` is checked like `u`.
 pub fn inverse_dynamics<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -246,27 +283,45 @@ pub fn inverse_dynamics<'w>(
     u: &[f64],
     udot: &[f64],
 ) -> Result<&'w DVector<f64>, DynamicsError> {
+    ws.check_tree(model)?;
     check_input("udot", udot, model.nu())?;
     update_kinematics(model, ws, q, u)?;
     rnea_into(model, ws, Some(udot), true, true, Out::Tau);
+    check_result(model, ws, "tau", ws.tau.as_slice(), true)?;
     Ok(&ws.tau)
 }
 
 /// Mass matrix at `q` (kinematics + [`crba`]).
+///
+/// # Errors
+///
+/// As [`gravity`]; an overflow is reported for `"M"`, at its column-major index.
 pub fn mass_matrix<'w>(
     model: &Model,
     ws: &'w mut Workspace,
     q: &[f64],
 ) -> Result<&'w nalgebra::DMatrix<f64>, DynamicsError> {
     update_positions(model, ws, q)?;
-    Ok(crba(model, ws))
+    crba(model, ws);
+    check_result(model, ws, "M", ws.mass.as_slice(), false)?;
+    Ok(&ws.mass)
 }
 
 /// Forward dynamics $\dot u = M^{-1}(\tau - h)$ by the articulated-body algorithm
 /// (Featherstone 2008, §7.3), in world axes, $O(n)$. Includes the workspace's external forces.
 ///
-/// Preconditions: inputs of the model's sizes, finite; every joint's articulated inertia
-/// invertible (no massless leaf bodies). Output: [`Workspace::udot`]. Allocation-free.
+/// Preconditions: inputs of the model's sizes, finite; a workspace of the model's sizes;
+/// every joint's articulated inertia invertible (no massless leaf bodies). Output:
+/// [`Workspace::udot`]. Allocation-free.
+///
+/// # Errors
+///
+/// [`DynamicsError::Dimension`], [`NonFinite`](DynamicsError::NonFinite) for bad inputs;
+/// [`WorkspaceMismatch`](DynamicsError::WorkspaceMismatch);
+/// [`SingularInertia`](DynamicsError::SingularInertia);
+/// [`NonFiniteExternalForce`](DynamicsError::NonFiniteExternalForce) for a NaN or infinite
+/// force of [`Workspace::apply_force`]; [`NonFiniteResult`](DynamicsError::NonFiniteResult)
+/// when $\dot u$ (or an articulated inertia) overflows.
 pub fn forward_dynamics<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -274,14 +329,46 @@ pub fn forward_dynamics<'w>(
     u: &[f64],
     tau: &[f64],
 ) -> Result<&'w DVector<f64>, DynamicsError> {
+    ws.check_tree(model)?;
     check_input("tau", tau, model.nu())?;
     update_kinematics(model, ws, q, u)?;
-    aba_current(model, ws, tau)?;
+    aba(model, ws, tau)?;
+    check_result(model, ws, "udot", ws.udot.as_slice(), true)?;
     Ok(&ws.udot)
 }
 
-/// The articulated-body algorithm on the current kinematics.
+/// The articulated-body algorithm on the current kinematics (the second half of
+/// [`forward_dynamics`]). Output: [`Workspace::udot`].
+///
+/// # Errors
+///
+/// As [`forward_dynamics`], for `tau` and the workspace.
 pub fn aba_current(model: &Model, ws: &mut Workspace, tau: &[f64]) -> Result<(), DynamicsError> {
+    ws.check_tree(model)?;
+    check_input("tau", tau, model.nu())?;
+    aba(model, ws, tau)?;
+    check_result(model, ws, "udot", ws.udot.as_slice(), true)
+}
+
+/// The error of an articulated inertia that could not be inverted at body `i`: an
+/// overflow if it has non-finite entries, else a singular inertia.
+#[cold]
+fn singular_at(model: &Model, ws: &Workspace, i: usize) -> DynamicsError {
+    let art = ws.art[i].as_slice();
+    match art.iter().find(|v| !v.is_finite()) {
+        Some(&value) => DynamicsError::NonFiniteResult {
+            what: "articulated inertia",
+            index: i,
+            value,
+        },
+        None => DynamicsError::SingularInertia {
+            joint: model.bodies[i].joint.name.clone(),
+        },
+    }
+}
+
+/// [`aba_current`] without its checks.
+fn aba(model: &Model, ws: &mut Workspace, tau: &[f64]) -> Result<(), DynamicsError> {
     let nb = model.n_bodies();
     for i in 0..nb {
         let inertia = ws.inertia_w[i];
@@ -300,9 +387,7 @@ pub fn aba_current(model: &Model, ws: &mut Workspace, tau: &[f64]) -> Result<(),
             _ => unreachable!("joints have 1, 3 or 6 velocities"),
         };
         if !ok {
-            return Err(DynamicsError::SingularInertia {
-                joint: model.bodies[i].joint.name.clone(),
-            });
+            return Err(singular_at(model, ws, i));
         }
     }
     let a_world = Motion::new(Vec3::zeros(), -model.gravity);
@@ -470,6 +555,13 @@ fn invert_spd<const N: usize>(d: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, 
 /// Forward dynamics by CRBA and a Cholesky factorization of $M$, $O(n^3)$: the reference the
 /// ABA is checked against, and the route of the reduced (nonholonomic) equations.
 /// Output: [`Workspace::udot`]. Allocation-free.
+///
+/// # Errors
+///
+/// As [`forward_dynamics`], with
+/// [`MassMatrixNotPositiveDefinite`](DynamicsError::MassMatrixNotPositiveDefinite) for
+/// a singular $M$ (an overflowed one is [`NonFiniteResult`](DynamicsError::NonFiniteResult)
+/// for `"M"`).
 pub fn forward_dynamics_crba<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -477,6 +569,7 @@ pub fn forward_dynamics_crba<'w>(
     u: &[f64],
     tau: &[f64],
 ) -> Result<&'w DVector<f64>, DynamicsError> {
+    ws.check_tree(model)?;
     check_input("tau", tau, model.nu())?;
     update_kinematics(model, ws, q, u)?;
     crba(model, ws);
@@ -486,9 +579,11 @@ pub fn forward_dynamics_crba<'w>(
     }
     let n = model.nu();
     ws.chol.copy_from(&ws.mass);
-    cholesky_factor(ws.chol.as_mut_slice(), n)
-        .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
+    if cholesky_factor(ws.chol.as_mut_slice(), n).is_none() {
+        return Err(not_positive_definite(model, ws));
+    }
     cholesky_solve_packed(ws.chol.as_slice(), n, ws.udot.as_mut_slice());
+    check_result(model, ws, "udot", ws.udot.as_slice(), true)?;
     Ok(&ws.udot)
 }
 
@@ -633,9 +728,26 @@ where
     }
 }
 
+/// The error of a mass matrix $M$ whose Cholesky factorisation failed: an overflow if it
+/// has non-finite entries, else not positive definite.
+#[cold]
+pub(crate) fn not_positive_definite(model: &Model, ws: &Workspace) -> DynamicsError {
+    if all_finite(ws.mass.as_slice()) {
+        DynamicsError::MassMatrixNotPositiveDefinite
+    } else {
+        non_finite_result(model, ws, "M", ws.mass.as_slice(), false)
+    }
+}
+
 /// Kinetic energy $T = \tfrac12 \sum_i v_i^T I_i v_i = \tfrac12 u^T M u$ on the current
 /// kinematics.
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]).
+#[track_caller]
 pub fn kinetic_energy(model: &Model, ws: &Workspace) -> f64 {
+    ws.assert_tree(model);
     (0..model.n_bodies())
         .map(|i| 0.5 * ws.vel[i].dot(&ws.inertia_w[i].mul_motion(&ws.vel[i])))
         .sum()
@@ -643,7 +755,13 @@ pub fn kinetic_energy(model: &Model, ws: &Workspace) -> f64 {
 
 /// Potential energy of gravity $V = -\sum_i m_i\\, \mathbf g \cdot c_i$ (zero at the world
 /// origin) on the current positions.
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]).
+#[track_caller]
 pub fn potential_energy(model: &Model, ws: &Workspace) -> f64 {
+    ws.assert_tree(model);
     model
         .bodies
         .iter()
@@ -654,6 +772,12 @@ pub fn potential_energy(model: &Model, ws: &Workspace) -> f64 {
 
 /// Generalized force $W_P^T P$ of a force `force` (world axes) applied at the world point
 /// `point` of `body`, added into `out` (length nu). Precondition: current kinematics.
+///
+/// # Panics
+///
+/// If `ws` does not fit `model` ([`Workspace::check_sizes`]), `body` is not one of its
+/// bodies or `out` is shorter than nu.
+#[track_caller]
 pub fn add_point_force(
     model: &Model,
     ws: &Workspace,
@@ -662,11 +786,17 @@ pub fn add_point_force(
     force: &Vec3,
     out: &mut [f64],
 ) {
+    ws.assert_tree(model);
     let w = Force::at_point(force, &(point - ws.origin));
     add_wrench(model, ws, body, &w, out);
 }
 
 /// Generalized force of a torque (world axes) on `body`, added into `out`.
+///
+/// # Panics
+///
+/// As [`add_point_force`].
+#[track_caller]
 pub fn add_torque(
     model: &Model,
     ws: &Workspace,
@@ -674,6 +804,7 @@ pub fn add_torque(
     torque: &Vec3,
     out: &mut [f64],
 ) {
+    ws.assert_tree(model);
     add_wrench(model, ws, body, &Force::new(*torque, Vec3::zeros()), out);
 }
 
@@ -689,6 +820,10 @@ fn add_wrench(model: &Model, ws: &Workspace, body: crate::BodyId, w: &Force, out
 }
 
 /// Spatial inertia of body `i` in world axes about the reference point (current positions).
+///
+/// # Panics
+///
+/// If `body` is not one of the workspace's bodies.
 pub fn world_inertia(ws: &Workspace, body: crate::BodyId) -> SpatialInertia {
     ws.inertia_w[body.0]
 }

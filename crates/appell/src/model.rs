@@ -223,6 +223,12 @@ impl Model {
     pub fn n_constraint_rows(&self) -> usize {
         self.n_rows
     }
+    /// The rows of $A$ whose coefficients are constant
+    /// ([`Constraint::constant_rows`](crate::constraint::Constraint::constant_rows)),
+    /// ascending (found by the builder).
+    pub(crate) fn constant_rows(&self) -> &[usize] {
+        &self.plan.constant_rows
+    }
     /// Number of independent velocities $n_v = n_u - m$.
     pub fn nv(&self) -> usize {
         self.nu - self.n_rows

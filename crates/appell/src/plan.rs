@@ -116,6 +116,10 @@ pub(crate) struct Plan {
     /// The children of body $i$ at `children[child_starts[i]..child_starts[i + 1]]`.
     pub children: Vec<usize>,
     pub child_starts: Vec<usize>,
+    /// The constraint rows with constant coefficients, ascending: the row layout a
+    /// workspace's reduced buffers are made for. Filled by the builder as it adds the
+    /// constraints (after the rest of the plan).
+    pub constant_rows: Vec<usize>,
 }
 
 impl Plan {
@@ -179,6 +183,7 @@ impl Plan {
             shapes: (0..model.nu()).map(|k| Shape::of(model, k)).collect(),
             children,
             child_starts,
+            constant_rows: Vec::new(),
         }
     }
 

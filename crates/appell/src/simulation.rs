@@ -20,7 +20,9 @@ use crate::integrate::{
     RunSummary, Settings, Simulation, Stepper,
 };
 use crate::model::Model;
-use crate::reduced::{partition_needs_switch, reduced_dynamics, switch_partition};
+use crate::reduced::{
+    partition_needs_switch, reduced_dynamics, reduced_unprobed, switch_partition,
+};
 use crate::state::State;
 use crate::workspace::Workspace;
 
@@ -76,7 +78,15 @@ pub struct SimOptions {
     pub method: Method,
     /// Integrator settings (tolerances, steps).
     pub settings: Settings,
-    /// Output samples per second (`None`: every accepted step).
+    /// Output samples per second (`None`: every accepted step, the last of which ends at
+    /// `t_end`).
+    ///
+    /// With a rate the samples are the grid points $t_k = t_0 + k/\text{rate}$ from $t_0$
+    /// up to the last one not after `t_end` (a grid point that rounding puts a few ulps past
+    /// `t_end` still counts, so $t_0 = 0$, `t_end` = 2 at 100 Hz gives 201 samples). When
+    /// `t_end` is not on the grid the observer never sees `t_end` itself: the run still
+    /// integrates to `t_end`, and the state there is only in the returned
+    /// [`RunSummary`] (`t` = `t_end`, `y` = $(q, v)$), with no evaluation of the workspace.
     pub sample_rate: Option<f64>,
     /// Check the partition's conditioning after each accepted step and switch when needed.
     pub switch_partitions: bool,
@@ -151,8 +161,10 @@ impl OdeSystem for MultibodySystem<'_> {
         let nq = self.model.nq();
         let (q, v) = y.split_at(nq);
         let mut ws = self.ws.borrow_mut();
-        let vdot = reduced_dynamics(self.model, &mut ws, t, q, v, None)?;
-        dydt[nq..].copy_from_slice(vdot.as_slice());
+        // Without the finiteness check of the results: the integrator checks the derivative
+        // (a trial step with a non-finite one is rejected, not fatal).
+        reduced_unprobed(self.model, &mut ws, t, q, v, None)?;
+        dydt[nq..].copy_from_slice(ws.red.vdot.as_slice());
         // q and the joint velocities are those just evaluated: the angle rates from the
         // positions pass's sines and cosines.
         let (qdot, _) = dydt.split_at_mut(nq);
@@ -191,10 +203,21 @@ impl<O: Observer + ?Sized> Recorder for ObserverRecorder<'_, '_, O> {
 
 /// Simulates `model` from `state` to `t_end`, calling `observer` at every sample.
 ///
-/// Errors are the integrator's (non-finite state, step-size underflow, too many steps, a
-/// stiff problem for an explicit method) or
-/// the model's (e.g. a Cardan singularity), each with the time and the last good state; what
-/// the observer received before stays with it.
+/// The samples are those of [`SimOptions::sample_rate`]: with a rate, the grid points
+/// $t_0 + k/\text{rate}$ up to the last one not after `t_end`, so that when `t_end` is off
+/// the grid the last sample is before it (`t_end` = 0.995 at 100 Hz: the last sample is at
+/// 0.99). The run integrates to `t_end` all the same, and the returned [`RunSummary`] has
+/// `t` = `t_end` and the state there in `y` (the observer does not see it).
+///
+/// # Errors
+///
+/// Before the run, [`IntegrateError::DimensionMismatch`] for a state whose `q` is not
+/// [`Model::nq`] long (`what` = `"state.q"`) or whose `v` is not [`Model::nv`] long
+/// (`"state.v"`), and the integrator's [`InvalidSetting`](IntegrateError::InvalidSetting)s.
+/// During it the integrator's errors (non-finite state or derivative, step-size underflow,
+/// too many steps, a stiff problem for an explicit method) or the model's (e.g. a Cardan
+/// singularity, as [`IntegrateError::System`]), each with the time and the last good state;
+/// what the observer received before stays with it.
 pub fn simulate<O: Observer + ?Sized>(
     model: &Model,
     state: &State,
@@ -202,22 +225,22 @@ pub fn simulate<O: Observer + ?Sized>(
     options: &SimOptions,
     observer: &mut O,
 ) -> Result<RunSummary, IntegrateError<DynamicsError>> {
+    for (what, expected, found) in [
+        ("state.q", model.nq(), state.q.len()),
+        ("state.v", model.nv(), state.v.len()),
+    ] {
+        if found != expected {
+            return Err(IntegrateError::DimensionMismatch {
+                what,
+                expected,
+                found,
+            });
+        }
+    }
     let mut sys = MultibodySystem::new(model);
     let mut y0 = state.q.clone();
     y0.extend_from_slice(&state.v);
     let dim = sys.dim();
-    if y0.len() != dim {
-        return Err(IntegrateError::System {
-            t: state.t,
-            t_eval: state.t,
-            y: y0.clone(),
-            source: DynamicsError::Dimension {
-                what: "state (q, v)",
-                expected: dim,
-                got: y0.len(),
-            },
-        });
-    }
     let hook_ws = sys.workspace();
     let nq = model.nq();
     let mut rec = ObserverRecorder {
