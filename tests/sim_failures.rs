@@ -5,6 +5,9 @@
 //! the explicit method refuses (`IntegrateError::Stiff`) and `Method::Auto` finishes with
 //! Radau IIA, against the exact solution.
 
+#[path = "../crates/appell/tests/support/sleigh.rs"]
+mod sleigh_support;
+
 use std::f64::consts::FRAC_PI_2;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -776,17 +779,7 @@ fn a_wrongly_split_state_is_refused() {
 
 /// The Chaplygin sleigh of the crate docs.
 fn chaplygin_sleigh() -> Model {
-    let mut b = ModelBuilder::new();
-    b.body("x", Inertia::zero()).body("y", Inertia::zero());
-    b.body(
-        "sleigh",
-        Inertia::diagonal(1.5, Vec3::zeros(), 0.2, 0.2, 0.2),
-    );
-    let slide = |axis| JointKind::Prismatic { axis };
-    b.joint("x", slide(Vec3::x()), WORLD, "x", Transform::identity());
-    b.joint("y", slide(Vec3::y()), "x", "y", Transform::identity());
-    let hinge = JointKind::Revolute { axis: Vec3::z() };
-    b.joint("theta", hinge, "y", "sleigh", Transform::identity());
+    let mut b = sleigh_support::sleigh_tree();
     b.constraint(appell::PointVelocity::knife_edge(
         "knife",
         "sleigh",

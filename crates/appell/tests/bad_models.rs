@@ -3,6 +3,10 @@
 //! axes and placements, bad constraint parameters, and wrong or non-finite inputs to the
 //! dynamics functions.
 
+#[path = "support/sleigh.rs"]
+mod sleigh_support;
+use sleigh_support::sleigh_tree;
+
 use appell::constraint::UnknownReference;
 use appell::dynamics::{
     aba_current, bias, crba, forward_dynamics, forward_dynamics_crba, gravity, inverse_dynamics,
@@ -894,34 +898,8 @@ fn massless_leaf_is_singular() {
 /// The x/y/θ Chaplygin sleigh of the crate docs, without its knife edge, and a disc on a
 /// free joint for rolling contacts.
 fn sleigh_builder() -> ModelBuilder {
-    let mut b = ModelBuilder::new();
-    b.body("x", Inertia::zero()).body("y", Inertia::zero());
-    b.body(
-        "sleigh",
-        Inertia::diagonal(1.5, Vec3::zeros(), 0.2, 0.2, 0.2),
-    );
+    let mut b = sleigh_tree();
     b.body("disc", Inertia::diagonal(1.0, Vec3::zeros(), 0.1, 0.2, 0.1));
-    b.joint(
-        "x",
-        JointKind::Prismatic { axis: Vec3::x() },
-        WORLD,
-        "x",
-        Transform::identity(),
-    );
-    b.joint(
-        "y",
-        JointKind::Prismatic { axis: Vec3::y() },
-        "x",
-        "y",
-        Transform::identity(),
-    );
-    b.joint(
-        "theta",
-        JointKind::Revolute { axis: Vec3::z() },
-        "y",
-        "sleigh",
-        Transform::identity(),
-    );
     b.joint(
         "float",
         JointKind::Free,
@@ -1282,17 +1260,7 @@ enum Row {
 /// The Chaplygin-sleigh tree of the crate docs (carriers x, y, heading θ) with the given
 /// constraints, in order.
 fn sleigh(rows: &[Row]) -> Model {
-    let mut b = ModelBuilder::new();
-    b.body("x", Inertia::zero()).body("y", Inertia::zero());
-    b.body(
-        "sleigh",
-        Inertia::diagonal(1.5, Vec3::zeros(), 0.2, 0.2, 0.2),
-    );
-    let slide = |axis| JointKind::Prismatic { axis };
-    b.joint("x", slide(Vec3::x()), WORLD, "x", Transform::identity());
-    b.joint("y", slide(Vec3::y()), "x", "y", Transform::identity());
-    let hinge = JointKind::Revolute { axis: Vec3::z() };
-    b.joint("theta", hinge, "y", "sleigh", Transform::identity());
+    let mut b = sleigh_tree();
     for row in rows {
         match *row {
             Row::Knife(at) => b.constraint(PointVelocity::knife_edge(

@@ -2,6 +2,10 @@
 //! point and axes, given in the link's frame, are those of the body it is merged into moved
 //! by the link's placement. Each is checked against the same constraint written on the body.
 
+#[path = "support/sleigh.rs"]
+mod sleigh_support;
+use sleigh_support::sleigh_tree;
+
 use appell::reduced::{choose_partition, reduced_dynamics};
 use appell::{
     Direction, ElementKind, Inertia, JointKind, Model, ModelBuilder, ModelError, Plane,
@@ -16,34 +20,8 @@ fn placement() -> Transform {
 /// The Chaplygin sleigh's tree (carriers x, y, heading θ) with a `blade` link welded to the
 /// sleigh at [`placement`] and a user frame `mark` on the blade.
 fn sleigh() -> ModelBuilder {
-    let mut b = ModelBuilder::new();
-    b.body("x", Inertia::zero()).body("y", Inertia::zero());
-    b.body(
-        "sleigh",
-        Inertia::diagonal(1.5, Vec3::zeros(), 0.2, 0.2, 0.2),
-    );
+    let mut b = sleigh_tree();
     b.body("blade", Inertia::point(0.1, Vec3::zeros()));
-    b.joint(
-        "x",
-        JointKind::Prismatic { axis: Vec3::x() },
-        WORLD,
-        "x",
-        Transform::identity(),
-    );
-    b.joint(
-        "y",
-        JointKind::Prismatic { axis: Vec3::y() },
-        "x",
-        "y",
-        Transform::identity(),
-    );
-    b.joint(
-        "theta",
-        JointKind::Revolute { axis: Vec3::z() },
-        "y",
-        "sleigh",
-        Transform::identity(),
-    );
     b.joint("mount", JointKind::Fixed, "sleigh", "blade", placement());
     b.frame(
         "mark",
