@@ -235,7 +235,9 @@ impl Model {
     }
     /// Total mass of the bodies.
     pub fn total_mass(&self) -> f64 {
-        self.bodies.iter().map(|b| b.inertia.mass).sum()
+        // From +0: an empty f64 sum is -0, which would print as "-0" for a model of no
+        // moving bodies.
+        self.bodies.iter().fold(0.0, |m, b| m + b.inertia.mass)
     }
     /// The neutral configuration: all coordinates zero.
     pub fn neutral_q(&self) -> Vec<f64> {

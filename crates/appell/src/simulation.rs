@@ -249,7 +249,9 @@ pub fn simulate<O: Observer + ?Sized>(
         observer,
         error: None,
     };
-    let hook_error: Rc<RefCell<Option<(f64, DynamicsError)>>> = Rc::new(RefCell::new(None));
+    // (t, the last accepted state, the error) of a failed partition switch.
+    type HookError = Option<(f64, Vec<f64>, DynamicsError)>;
+    let hook_error: Rc<RefCell<HookError>> = Rc::new(RefCell::new(None));
     let hook_err = Rc::clone(&hook_error);
     let switch = options.switch_partitions && model.n_constraint_rows() > 0;
     let mut sim = Simulation::new();
@@ -264,17 +266,19 @@ pub fn simulate<O: Observer + ?Sized>(
         match partition_needs_switch(model, &mut ws) {
             Ok(false) => HookAction::Continue,
             Ok(true) => {
+                // The state as accepted, for the error (a switch is rare: one copy each).
+                let accepted = y.to_vec();
                 let (q, v) = y.split_at_mut(nq);
                 match switch_partition(model, &mut ws, t, q, v) {
                     Ok(()) => HookAction::Modified,
                     Err(e) => {
-                        *hook_err.borrow_mut() = Some((t, e));
+                        *hook_err.borrow_mut() = Some((t, accepted, e));
                         HookAction::Stop
                     }
                 }
             }
             Err(e) => {
-                *hook_err.borrow_mut() = Some((t, e));
+                *hook_err.borrow_mut() = Some((t, y.to_vec(), e));
                 HookAction::Stop
             }
         }
@@ -299,11 +303,11 @@ pub fn simulate<O: Observer + ?Sized>(
     if let Some(e) = rec.error.take() {
         return Err(e);
     }
-    if let Some((t, e)) = hook_error.borrow_mut().take() {
+    if let Some((t, y, e)) = hook_error.borrow_mut().take() {
         return Err(IntegrateError::System {
             t,
             t_eval: t,
-            y: Vec::new(),
+            y,
             source: e,
         });
     }

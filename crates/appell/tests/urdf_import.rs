@@ -312,3 +312,16 @@ fn massless_link_with_rotational_inertia_on_a_slider_is_singular() {
         }
     );
 }
+
+/// A URDF of one link welded to the world has no moving body: its total mass is +0 (an empty
+/// floating-point sum is -0, which printed as "-0").
+#[test]
+fn a_model_without_moving_bodies_weighs_plus_zero() {
+    let m = parse_urdf(
+        r#"<robot name="r"><link name="base_link"/></robot>"#,
+        RootJoint::Fixed,
+    )
+    .unwrap();
+    assert_eq!(m.total_mass().to_bits(), 0.0f64.to_bits());
+    assert_eq!(format!("{}", m.total_mass()), "0");
+}
