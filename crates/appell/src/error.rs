@@ -257,8 +257,14 @@ pub enum DynamicsError {
     #[error("reduced mass matrix not positive definite")]
     ReducedMassNotPositiveDefinite,
     /// Constraint rows are linearly dependent on the others at this configuration, with
-    /// consistent right-hand sides.
-    #[error("redundant constraints: {}", .constraints.join(", "))]
+    /// consistent right-hand sides: redundant constraints, or a constraint whose geometry
+    /// degenerates here (a rolling disc lying flat on its plane, a no-side-slip axis turned
+    /// vertical).
+    #[error(
+        "redundant or degenerate constraints (their rows are linearly dependent at this \
+         configuration): {}",
+        .constraints.join(", ")
+    )]
     RedundantConstraints {
         /// Names of the constraints whose rows are linearly dependent (each row that could
         /// not be pivoted and the rows it is a combination of), in model order.
