@@ -81,6 +81,15 @@ pub enum CliError {
         /// the state the model stopped at (an assembly that overturned).
         source: mta_models::run::RunError,
     },
+    /// `--out` of a URDF simulation names a directory: there it is the CSV file to write.
+    #[error(
+        "--out {}: is a directory; for a URDF model --out names the CSV file to write",
+        shown(path)
+    )]
+    OutIsADirectory {
+        /// The path given.
+        path: PathBuf,
+    },
     /// A scenario file or one of its `--set` overrides is invalid (the error names the file
     /// and the key).
     #[error("{0}")]

@@ -537,6 +537,9 @@ fn simulate_urdf(model: &Path, args: &SimulateArgs) -> Result<(), CliError> {
         sample_rate: Some(rate),
         switch_partitions: true,
     };
+    if let Some(p) = args.out.as_ref().filter(|p| p.is_dir()) {
+        return Err(CliError::OutIsADirectory { path: p.clone() });
+    }
     let (sink, out_name): (Box<dyn std::io::Write>, PathBuf) = match &args.out {
         Some(p) => (
             Box::new(std::fs::File::create(p).map_err(|source| CliError::Io {

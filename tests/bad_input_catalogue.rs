@@ -797,6 +797,21 @@ const CASES: &[Case] = &[
         args: &["modes", "{M}/tests/data/trees/chain_5.urdf"],
         needles: &["chain_5.urdf", "model file type", "scenario .toml"],
     },
+    // A URDF simulation's --out is the CSV file: a directory there is named as such (it
+    // was the bare "Is a directory (os error 21)").
+    Case {
+        kind: "urdf",
+        files: &[("outdir", Dir)],
+        args: &[
+            "simulate",
+            "{M}/tests/data/trees/chain_5.urdf",
+            "--t-end",
+            "0.1",
+            "--out",
+            "{D}/outdir",
+        ],
+        needles: &["--out {D}/outdir", "is a directory", "CSV file"],
+    },
     // A reproduction too short to settle.
     Case {
         kind: "cli",
