@@ -14,7 +14,7 @@
 use nalgebra::{Const, DVector, Matrix6, SMatrix, Vector6};
 
 use crate::error::{DynamicsError, all_finite, check_input, check_result, non_finite_result};
-use crate::kinematics::{column, update_kinematics, update_positions};
+use crate::kinematics::{column, kinematics_fitted, update_kinematics, update_positions};
 use crate::model::Model;
 use crate::plan::Shape;
 use crate::spatial::{Force, Motion, SpatialInertia, Vec3};
@@ -66,6 +66,11 @@ fn jac_col(ws: &Workspace, k: usize) -> Motion {
 #[track_caller]
 pub fn crba<'w>(model: &Model, ws: &'w mut Workspace) -> &'w nalgebra::DMatrix<f64> {
     ws.assert_tree(model);
+    crba_fitted(model, ws)
+}
+
+/// [`crba`] on a workspace known to fit the model (its caller checked).
+pub(crate) fn crba_fitted<'w>(model: &Model, ws: &'w mut Workspace) -> &'w nalgebra::DMatrix<f64> {
     composite_inertias(model, ws);
     let nu = ws.mass.nrows();
     let jac = ws.jac.as_slice().as_chunks::<6>().0;
@@ -237,6 +242,11 @@ pub fn bias<'w>(
 #[track_caller]
 pub fn bias_current<'w>(model: &Model, ws: &'w mut Workspace) -> &'w DVector<f64> {
     ws.assert_tree(model);
+    bias_fitted(model, ws)
+}
+
+/// [`bias_current`] on a workspace known to fit the model (its caller checked).
+pub(crate) fn bias_fitted<'w>(model: &Model, ws: &'w mut Workspace) -> &'w DVector<f64> {
     rnea_into(model, ws, None, true, true, Out::Bias);
     &ws.h
 }
@@ -285,7 +295,7 @@ pub fn inverse_dynamics<'w>(
 ) -> Result<&'w DVector<f64>, DynamicsError> {
     ws.check_tree(model)?;
     check_input("udot", udot, model.nu())?;
-    update_kinematics(model, ws, q, u)?;
+    kinematics_fitted(model, ws, q, u)?;
     rnea_into(model, ws, Some(udot), true, true, Out::Tau);
     check_result(model, ws, "tau", ws.tau.as_slice(), true)?;
     Ok(&ws.tau)
@@ -302,7 +312,7 @@ pub fn mass_matrix<'w>(
     q: &[f64],
 ) -> Result<&'w nalgebra::DMatrix<f64>, DynamicsError> {
     update_positions(model, ws, q)?;
-    crba(model, ws);
+    crba_fitted(model, ws);
     check_result(model, ws, "M", ws.mass.as_slice(), false)?;
     Ok(&ws.mass)
 }
@@ -331,7 +341,7 @@ pub fn forward_dynamics<'w>(
 ) -> Result<&'w DVector<f64>, DynamicsError> {
     ws.check_tree(model)?;
     check_input("tau", tau, model.nu())?;
-    update_kinematics(model, ws, q, u)?;
+    kinematics_fitted(model, ws, q, u)?;
     aba(model, ws, tau)?;
     check_result(model, ws, "udot", ws.udot.as_slice(), true)?;
     Ok(&ws.udot)
@@ -571,8 +581,8 @@ pub fn forward_dynamics_crba<'w>(
 ) -> Result<&'w DVector<f64>, DynamicsError> {
     ws.check_tree(model)?;
     check_input("tau", tau, model.nu())?;
-    update_kinematics(model, ws, q, u)?;
-    crba(model, ws);
+    kinematics_fitted(model, ws, q, u)?;
+    crba_fitted(model, ws);
     rnea_into(model, ws, None, true, true, Out::Bias);
     for k in 0..model.nu() {
         ws.udot[k] = tau[k] - ws.h[k];

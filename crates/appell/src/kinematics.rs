@@ -23,6 +23,15 @@ use crate::workspace::Workspace;
 /// ([`DynamicsError::WorkspaceMismatch`] otherwise). Allocation-free.
 pub fn update_positions(model: &Model, ws: &mut Workspace, q: &[f64]) -> Result<(), DynamicsError> {
     ws.check_tree(model)?;
+    positions_fitted(model, ws, q)
+}
+
+/// [`update_positions`] on a workspace known to fit the model (its caller checked).
+pub(crate) fn positions_fitted(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &[f64],
+) -> Result<(), DynamicsError> {
     check_input("q", q, model.nq())?;
     positions_pass(model, ws, q);
     Ok(())
@@ -41,6 +50,16 @@ pub fn update_kinematics(
     u: &[f64],
 ) -> Result<(), DynamicsError> {
     ws.check_tree(model)?;
+    kinematics_fitted(model, ws, q, u)
+}
+
+/// [`update_kinematics`] on a workspace known to fit the model (its caller checked).
+pub(crate) fn kinematics_fitted(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &[f64],
+    u: &[f64],
+) -> Result<(), DynamicsError> {
     check_input("q", q, model.nq())?;
     check_input("u", u, model.nu())?;
     positions_pass(model, ws, q);
@@ -298,6 +317,15 @@ pub fn update_velocities(
     u: &[f64],
 ) -> Result<(), DynamicsError> {
     ws.check_tree(model)?;
+    velocities_fitted(model, ws, u)
+}
+
+/// [`update_velocities`] on a workspace known to fit the model (its caller checked).
+pub(crate) fn velocities_fitted(
+    model: &Model,
+    ws: &mut Workspace,
+    u: &[f64],
+) -> Result<(), DynamicsError> {
     check_input("u", u, model.nu())?;
     velocities_pass(model, ws, u);
     Ok(())

@@ -26,11 +26,11 @@ pub use bodies::MassProjection;
 pub(crate) use elimination::Reduced;
 
 use crate::dynamics::{
-    bias_current, cholesky_factor, cholesky_solve_packed, crba, inverse_dynamics_current,
+    bias_fitted, cholesky_factor, cholesky_solve_packed, crba_fitted, inverse_dynamics_current,
     not_positive_definite,
 };
 use crate::error::{DynamicsError, all_finite, check_input, check_result, non_finite_result};
-use crate::kinematics::{update_positions, update_velocities};
+use crate::kinematics::{positions_fitted, velocities_fitted};
 use crate::model::Model;
 use crate::timing::{Clock, Phase};
 use crate::workspace::Workspace;
@@ -149,7 +149,7 @@ pub fn choose_partition(
     q: &[f64],
 ) -> Result<(), DynamicsError> {
     ws.check_sizes(model)?;
-    update_positions(model, ws, q)?;
+    positions_fitted(model, ws, q)?;
     fill_constraints(model, ws, t);
     let red = &mut ws.red;
     for (j, c) in red.cols.iter_mut().enumerate() {
@@ -191,7 +191,7 @@ pub fn set_partition(
             got: idx.len(),
         });
     }
-    update_positions(model, ws, q)?;
+    positions_fitted(model, ws, q)?;
     fill_constraints(model, ws, t);
     // The named dependent velocities first: pivoting over them alone checks that they can be
     // solved for, the constant rows first.
@@ -236,7 +236,7 @@ fn pseudo_to_joint(
     check_input("v", v, model.nv())?;
     let mut clock = Clock::start();
     if ws.red.chosen {
-        update_positions(model, ws, q)?;
+        positions_fitted(model, ws, q)?;
         clock.lap(Phase::Positions);
         if ws.red.m > 0 {
             fill_constraints(model, ws, t);
@@ -342,7 +342,7 @@ fn reduced_with_u(
     // square roots and divisions then overlaps the velocity and force passes below.
     let (m, nu) = (ws.red.m, model.nu());
     let nv = if m == 0 {
-        crba(model, ws);
+        crba_fitted(model, ws);
         clock.lap(Phase::MassMatrix);
         ws.chol.copy_from(&ws.mass);
         if cholesky_factor(ws.chol.as_mut_slice(), nu).is_none() {
@@ -353,7 +353,7 @@ fn reduced_with_u(
         match ws.red.projection {
             MassProjection::PseudoVelocity => bodies::project_mass_by_columns(model, ws),
             MassProjection::JointSpace => {
-                crba(model, ws);
+                crba_fitted(model, ws);
                 clock.lap(Phase::MassMatrix);
                 ws.red.project_mass(&ws.mass);
             }
@@ -375,7 +375,7 @@ fn reduced_with_u(
         nv
     };
     clock.lap(Phase::Solve);
-    update_velocities(model, ws, u)?;
+    velocities_fitted(model, ws, u)?;
     clock.lap(Phase::Velocities);
     if m > 0 {
         let mut gamma = std::mem::replace(&mut ws.red.gamma, DVector::zeros(0));
@@ -423,7 +423,7 @@ fn reduced_with_u(
     clock.lap(Phase::FiniteCheck);
     // h, and with constraints h + M w by RNEA at u̇ = w (the joint-space M is not needed).
     if m == 0 {
-        bias_current(model, ws);
+        bias_fitted(model, ws);
     } else {
         let w = std::mem::replace(&mut ws.red.w, DVector::zeros(0));
         inverse_dynamics_current(model, ws, w.as_slice());
