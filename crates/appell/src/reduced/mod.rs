@@ -280,7 +280,7 @@ fn pseudo_to_joint(
 /// $\tilde F$ → solve. (The mass side needs the positions alone; done first, its
 /// factorisation overlaps the passes after it.) Also leaves $\dot u = G\dot v + w$
 /// ([`Workspace::udot_full`]); [`Workspace::mass_matrix`] is current only after
-/// [`MassProjection::JointSpace`] (or [`crba`]). Without constraints $G = I$ and this is
+/// [`MassProjection::JointSpace`] (or [`crba`](crate::dynamics::crba)). Without constraints $G = I$ and this is
 /// forward dynamics by CRBA. Allocation-free.
 ///
 /// # Errors
