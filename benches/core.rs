@@ -12,11 +12,16 @@
 //! | `structural` | `update_kinematics(q, v)` + `update_structural` | — |
 //!
 //! Group `assembly_core`: the pieces of one reduced right-hand side of the machine-tractor
-//! assembly (`mta_models::assembly`, tractor + sower, 17 velocities, 4 constraint rows) on
+//! assembly (`mta_models::assembly`, tractor + sower, 17 velocities, 9 constraint rows) on
 //! flat ground at its initial state: `positions` (`update_positions`),
 //! `velocities_from_pseudo` (positions, $A$, $b$, $G$, $g$, $u$), `update_velocities`,
-//! `crba`, `bias_current`, `force_elements` (the model crate's loads alone) and
+//! `crba`, `bias_current`, `force_elements` (the model crate's loads alone),
+//! `forward_dynamics (tree only)` (the unconstrained tree's ABA at the same $q$, $u$, without
+//! constraints or loads: a lower bound for any forward dynamics of this tree) and
 //! `reduced_dynamics` (everything). The core's share is `reduced_dynamics` − `force_elements`.
+//! The models of the other groups include `assembly_tree`, the same tree written as URDF with
+//! one-DOF joints (`benches/data/assembly_tree.urdf`, `cargo run --example assembly_urdf`), so
+//! that Pinocchio times it too.
 //! `MTA_BENCH_PIECES=1` also prints the pieces as a table of minimum times over 1 ms batches
 //! (robust on a loaded machine; `cargo bench --bench core -- none` skips criterion's runs).
 //!
@@ -348,7 +353,8 @@ fn min_time(mut f: impl FnMut()) -> f64 {
 fn pieces_table(m: &Model, ws: &mut Workspace, t: f64, q: &[f64], v: &[f64], u: &[f64]) {
     use appell::reduced::{reduced_dynamics, velocities_from_pseudo};
     let mut tau = vec![0.0; m.nu()];
-    let rows: [(&str, f64); 7] = [
+    let zero = vec![0.0; m.nu()];
+    let rows: [(&str, f64); 8] = [
         (
             "positions",
             min_time(|| kinematics::update_positions(m, ws, black_box(q)).expect("q")),
@@ -386,6 +392,17 @@ fn pieces_table(m: &Model, ws: &mut Workspace, t: f64, q: &[f64], v: &[f64], u: 
             }),
         ),
         (
+            // The tree alone: ABA at the run's joint velocities, no constraints, no loads.
+            "forward_dynamics (tree only)",
+            min_time(|| {
+                ws.clear_external_forces();
+                black_box(
+                    dynamics::forward_dynamics(m, ws, black_box(q), black_box(u), &zero)
+                        .expect("aba")[0],
+                );
+            }),
+        ),
+        (
             "reduced_dynamics",
             min_time(|| {
                 black_box(
@@ -409,7 +426,7 @@ fn pieces_table(m: &Model, ws: &mut Workspace, t: f64, q: &[f64], v: &[f64], u: 
     }
     println!(
         "| core = reduced_dynamics - force_elements | {:.0} |",
-        (rows[6].1 - rows[5].1) * 1e9
+        (rows[7].1 - rows[5].1) * 1e9
     );
 }
 

@@ -1,4 +1,5 @@
-//! Import of URDF robot descriptions (via the `urdf-rs` crate).
+//! Import of URDF robot descriptions (via the `urdf-rs` crate), and export of a model's tree
+//! ([`write_urdf`], module `export`).
 //!
 //! | URDF joint | joint here |
 //! |---|---|
@@ -34,6 +35,9 @@
 //! frame, and a free-flyer root joint would make that body float.)
 
 use std::path::{Path, PathBuf};
+
+mod export;
+pub use export::{UrdfExport, write_urdf};
 
 use thiserror::Error;
 
@@ -147,6 +151,12 @@ pub enum UrdfError {
     WorldLink {
         /// What is wrong.
         reason: WorldLinkViolation,
+    },
+    /// [`write_urdf`]: the XML writer failed.
+    #[error("cannot write URDF: {message}")]
+    Write {
+        /// The writer's message.
+        message: String,
     },
     /// No link without a parent: the joints form a cycle, or there are no links.
     #[error("no root link (no links, or the joints form a cycle)")]
