@@ -10,12 +10,13 @@
 
 use std::sync::Arc;
 
-use appell::urdf::{UrdfExport, write_urdf};
+use appell::urdf::{UrdfError, UrdfExport, write_urdf};
 use mta_models::assembly::{Assembly, AssemblyConfig};
 use mta_models::params::{SowerParams, TractorParams};
 use mta_models::terrain::Flat;
 
-fn main() {
+/// The shipped assembly's tree in the one-DOF URDF form (also read by `tests/assembly_urdf.rs`).
+pub fn tree_urdf() -> Result<String, UrdfError> {
     let config = AssemblyConfig {
         tractor: TractorParams::khtz_242k(),
         sower: Some(SowerParams::vega_8_profi()),
@@ -26,7 +27,11 @@ fn main() {
         .with_robot_name("khtz_242k_vega_8_profi")
         .with_one_dof_joints(true)
         .with_revolute_limit(Some(std::f64::consts::PI));
-    match write_urdf(&assembly.model, &options) {
+    write_urdf(&assembly.model, &options)
+}
+
+fn main() {
+    match tree_urdf() {
         Ok(text) => print!("{text}"),
         Err(e) => {
             eprintln!("error: {e}");
