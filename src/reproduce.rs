@@ -528,7 +528,19 @@ pub fn write_csv(path: &Path, header: &[String], cols: &[Vec<f64>]) -> Result<()
 
 /// Writes a file through a temporary sibling `NAME.EXT.tmp` and a rename, so that a reader
 /// never sees half a file. The error names the file that failed: the temporary one while it
-/// is written, `path` if the rename fails.
+/// is written, `path` if the rename fails; either way the temporary file is removed.
+///
+/// ```
+/// let dir = std::env::temp_dir().join(format!("mta-doc-atomic-{}", std::process::id()));
+/// std::fs::create_dir_all(dir.join("a.json")).unwrap();
+/// // A directory at the destination: the rename fails, and no `a.json.tmp` stays behind.
+/// let e = mta::reproduce::write_atomic(&dir.join("a.json"), b"{}").unwrap_err();
+/// assert_eq!(e.path, dir.join("a.json"));
+/// assert!(!dir.join("a.json.tmp").exists());
+/// mta::reproduce::write_atomic(&dir.join("b.json"), b"{}").unwrap();
+/// assert_eq!(std::fs::read(dir.join("b.json")).unwrap(), b"{}");
+/// std::fs::remove_dir_all(&dir).unwrap();
+/// ```
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), AtomicWriteError> {
     let tmp = path.with_extension(format!(
         "{}.tmp",
@@ -538,12 +550,18 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), AtomicWriteError> {
         let p = p.to_path_buf();
         move |source| AtomicWriteError { path: p, source }
     };
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(at(&tmp))?;
-        f.write_all(bytes).map_err(at(&tmp))?;
-        f.sync_all().map_err(at(&tmp))?;
+    let mut f = std::fs::File::create(&tmp).map_err(at(&tmp))?;
+    if let Err(source) = f.write_all(bytes).and_then(|()| f.sync_all()) {
+        // A half-written temporary file is no result.
+        drop(f);
+        let _ = std::fs::remove_file(&tmp);
+        return Err(at(&tmp)(source));
     }
-    std::fs::rename(&tmp, path).map_err(at(path))
+    drop(f);
+    std::fs::rename(&tmp, path).map_err(|source| {
+        let _ = std::fs::remove_file(&tmp);
+        at(path)(source)
+    })
 }
 
 /// The error of [`write_atomic`].

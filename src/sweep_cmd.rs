@@ -52,7 +52,13 @@
 //!
 //! Every case is checked (loaded, which also checks its run options with
 //! [`RunOptions::check`](mta_models::run::RunOptions::check)) before any is run; bad input is
-//! one error line naming the file and the key.
+//! one error line naming the file and the key. So are the outputs, before any case runs and
+//! before the first progress line: `DIR` is created and `summary.csv` written (with the
+//! finished cases' rows, what it would hold if no case ran now), which fails when `DIR` cannot
+//! be written; a directory at `summary.csv` or where a case writes a file, or a file where a
+//! case's folder goes, is [`SweepError::InTheWay`]. Such an error is then the only line on
+//! stderr (exit status 2), no case has run and nothing of the finished cases is touched: the
+//! same command resumes once the obstacle is gone.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -77,7 +83,8 @@ pub struct SweepArgs {
     /// Output directory (created if missing): DIR/summary.csv and DIR/case-NNNN/. A case
     /// already finished there is skipped; if it was run with other values than it resolves
     /// to now (the sweep file, --set or the base scenario changed) the sweep stops with an
-    /// error naming the first key that differs, before running anything.
+    /// error naming the first key that differs, before running anything. A DIR that cannot
+    /// be written is also an error before any case runs.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Cases run at once [default: the available cores].
@@ -157,6 +164,20 @@ pub enum SweepError {
         path: PathBuf,
         /// What is wrong.
         message: String,
+    },
+    /// Something of the other kind is in the way of a file or folder the sweep writes (a
+    /// folder at `DIR/summary.csv`, a file at `DIR/case-NNNN`): found before any case runs.
+    #[error(
+        "{}: is {}, where the sweep writes {}; remove it or use another --out",
+        shown(path),
+        if *expected_dir { "a file" } else { "a directory" },
+        if *expected_dir { "a case's folder" } else { "a file" }
+    )]
+    InTheWay {
+        /// The path taken.
+        path: PathBuf,
+        /// Whether the sweep writes a folder there (else a file).
+        expected_dir: bool,
     },
     /// A finished case in the output directory was run with another scenario than its
     /// overrides give now (the base scenario, or a preset, changed since): it is neither
@@ -654,6 +675,9 @@ pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
         .collect();
     let skipped = selected.len() - todo.len();
     crate::error::create_out_dir(&args.out)?;
+    // What can fail in writing is tried now, before any case runs or any progress line.
+    check_outputs(&args.out, &todo)?;
+    write_summary_csv(&sweep, &cases, &args.out)?;
     if !args.quiet {
         eprintln!(
             "mta: sweep {}: {total} cases, {} in this shard, {skipped} done already, {} to run on {jobs} threads",
@@ -774,6 +798,53 @@ pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
     Ok(report)
 }
 
+/// Checks, before any case runs, the paths the sweep will write: `out/summary.csv` (and its
+/// `.tmp`) must not be a directory; the folder of every case in `todo` must not be a file,
+/// and where it exists already, must be writable (`.mta-lock` is opened there, as the case's
+/// run will) and hold no directory where the run writes a file. That `out` is writable is
+/// tried by writing `summary.csv` itself ([`write_summary_csv`]) right after this.
+fn check_outputs(out: &Path, todo: &[&Case]) -> Result<(), SweepError> {
+    let in_the_way =
+        |path: PathBuf, expected_dir: bool| SweepError::InTheWay { path, expected_dir };
+    for name in ["summary.csv", "summary.csv.tmp"] {
+        let path = out.join(name);
+        if path.is_dir() {
+            return Err(in_the_way(path, false));
+        }
+    }
+    for c in todo {
+        let dir = case_dir(out, c.index);
+        if dir.symlink_metadata().is_err() {
+            continue;
+        }
+        if !dir.is_dir() {
+            return Err(in_the_way(dir, true));
+        }
+        for name in [
+            "timeseries.csv",
+            "summary.json",
+            "summary.json.tmp",
+            ".mta-lock",
+        ] {
+            let path = dir.join(name);
+            if path.is_dir() {
+                return Err(in_the_way(path, false));
+            }
+        }
+        let lock = dir.join(".mta-lock");
+        std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&lock)
+            .map_err(|e| SweepError::Output {
+                path: lock,
+                message: e.to_string(),
+            })?;
+    }
+    Ok(())
+}
+
 /// Rebuilds `out/summary.csv` from every case's `summary.json` (tmp file + rename); returns
 /// the number of rows.
 pub fn write_summary_csv(sweep: &Sweep, cases: &[Case], out: &Path) -> Result<usize, SweepError> {
@@ -812,16 +883,11 @@ pub fn write_summary_csv(sweep: &Sweep, cases: &[Case], out: &Path) -> Result<us
         text.push('\n');
         rows += 1;
     }
-    let tmp = out.join("summary.csv.tmp");
-    let dest = out.join("summary.csv");
-    let err = |path: &Path| {
-        let path = path.to_path_buf();
-        move |e: std::io::Error| SweepError::Output {
-            path,
-            message: e.to_string(),
+    crate::reproduce::write_atomic(&out.join("summary.csv"), text.as_bytes()).map_err(|e| {
+        SweepError::Output {
+            path: e.path,
+            message: e.source.to_string(),
         }
-    };
-    std::fs::write(&tmp, text).map_err(err(&tmp))?;
-    std::fs::rename(&tmp, &dest).map_err(err(&dest))?;
+    })?;
     Ok(rows)
 }

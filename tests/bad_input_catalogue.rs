@@ -916,6 +916,21 @@ const CASES: &[Case] = &[
         ],
         needles: &["--out {D}/outfile", "expects a directory"],
     },
+    // A directory where a sweep writes summary.csv: refused before any case runs and before
+    // the progress line (without -q), so it is the only line (the cases used to run first).
+    Case {
+        kind: "cli",
+        files: &[("o/summary.csv", Dir)],
+        args: &[
+            "sweep",
+            "{M}/sweeps/example.toml",
+            "--out",
+            "{D}/o",
+            "--set",
+            "run.duration=0.1",
+        ],
+        needles: &["{D}/o/summary.csv", "is a directory", "another --out"],
+    },
 ];
 
 fn scratch() -> PathBuf {

@@ -260,3 +260,86 @@ fn cases_are_row_major_in_the_files_key_order() {
     assert_eq!(c.overrides[0], "tractor.tyre.stiffness=550000.0");
     assert_eq!(c.overrides[1], "run.speed=2.8");
 }
+
+/// What can be known to fail before the cases run is the only line on stderr (no progress
+/// line before it, no case run): a directory at `summary.csv` or at a file of a case's folder,
+/// a file at a case's folder, an output folder that cannot be written. The sweep resumes
+/// once the obstacle is gone. (Each used to run every case first, printing its progress, and
+/// fail at the end, or fail the blocked case after the others had run.)
+#[test]
+fn output_errors_are_reported_before_any_case_runs() {
+    let dir = temp_dir("cli-sweep", "outputs");
+    std::fs::write(
+        dir.join("base.toml"),
+        "[run]\nduration = 0.2\nsample_rate = 100.0\nmethod = \"dopri5\"\n",
+    )
+    .unwrap();
+    let file = dir.join("sweep.toml");
+    std::fs::write(
+        &file,
+        "base = \"base.toml\"\n[parameters]\n\"run.speed\" = [2.0, 2.8]\n",
+    )
+    .unwrap();
+    let file = file.to_str().unwrap();
+    // Without --quiet: a progress line would be a second line.
+    let refused = |out: &Path, needles: &[&str]| {
+        assert_fails(
+            &["sweep", file, "--out", out.to_str().unwrap(), "--jobs", "1"],
+            needles,
+        );
+    };
+
+    // summary.csv is a directory.
+    let a = dir.join("a");
+    std::fs::create_dir_all(a.join("summary.csv")).unwrap();
+    refused(&a, &["a/summary.csv", "is a directory"]);
+    assert!(case_dirs(&a).is_empty(), "no case ran");
+    assert!(!a.join("summary.csv.tmp").exists());
+
+    // A file where case 1's folder goes: case 0 does not run first.
+    let b = dir.join("b");
+    std::fs::create_dir_all(&b).unwrap();
+    std::fs::write(b.join("case-0001"), "x").unwrap();
+    refused(&b, &["b/case-0001", "is a file"]);
+    assert_eq!(case_dirs(&b), ["case-0001"]);
+
+    // A directory where case 0 writes its summary (the run would fail at its very end).
+    let c = dir.join("c");
+    std::fs::create_dir_all(c.join("case-0000/summary.json.tmp")).unwrap();
+    refused(&c, &["c/case-0000/summary.json.tmp", "is a directory"]);
+    assert!(!c.join("case-0000/timeseries.csv").exists());
+
+    // An output folder that cannot be written: read-only (unless we may write anyway, as
+    // root may), and /proc/self, which nobody can write into.
+    let d = dir.join("d");
+    std::fs::create_dir_all(&d).unwrap();
+    let mut perms = std::fs::metadata(&d).unwrap().permissions();
+    std::os::unix::fs::PermissionsExt::set_mode(&mut perms, 0o555);
+    std::fs::set_permissions(&d, perms).unwrap();
+    if std::fs::write(d.join("probe"), "x").is_err() {
+        refused(&d, &["d/summary.csv.tmp"]);
+    }
+    if Path::new("/proc/self").is_dir() {
+        refused(Path::new("/proc/self"), &["/proc/self/summary.csv.tmp"]);
+    }
+
+    // Resuming: case 0 done, then summary.csv blocked; the refusal leaves case 0 alone, and
+    // once the obstacle is gone the same command runs case 1 only.
+    let e = dir.join("e");
+    let one = sweep(Path::new(file), &e, &["--shard", "1/2"]);
+    assert_eq!(one["run"], 1);
+    std::fs::remove_file(e.join("summary.csv")).unwrap();
+    std::fs::create_dir(e.join("summary.csv")).unwrap();
+    let before = std::fs::read(e.join("case-0000/summary.json")).unwrap();
+    refused(&e, &["e/summary.csv", "is a directory"]);
+    assert_eq!(
+        std::fs::read(e.join("case-0000/summary.json")).unwrap(),
+        before
+    );
+    std::fs::remove_dir(e.join("summary.csv")).unwrap();
+    let r = sweep(Path::new(file), &e, &[]);
+    assert_eq!(
+        (&r["run"], &r["skipped"], &r["rows"]),
+        (&1.into(), &1.into(), &2.into())
+    );
+}
