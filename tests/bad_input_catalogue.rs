@@ -531,6 +531,43 @@ const CASES: &[Case] = &[
         ],
         needles: &["--set run.duration=1\\nrun.speed=9", "control character"],
     },
+    // A sower key on a scenario without a sower (used to hitch the preset sower silently):
+    // the key is named with the way to hitch one.
+    Case {
+        kind: "override",
+        files: &[],
+        args: &[
+            "simulate",
+            "{M}/scenarios/tractor-seedbed.toml",
+            "--out",
+            "{D}/out",
+            "--set",
+            "sower.frame.mass=3000",
+        ],
+        needles: &[
+            "tractor-seedbed.toml",
+            "sower.frame.mass: the scenario has no sower",
+            "add --set sower.enabled=true to hitch one",
+        ],
+    },
+    // The same through a sweep over the tractor alone: refused before any case runs.
+    Case {
+        kind: "override",
+        files: &[],
+        args: &[
+            "sweep",
+            "{M}/sweeps/sensitivity-tractor-tyre.toml",
+            "--out",
+            "{D}/o",
+            "--set",
+            "sower.rows=6",
+        ],
+        needles: &[
+            "sensitivity-tractor-tyre.toml",
+            "case 0",
+            "sower.rows: the scenario has no sower",
+        ],
+    },
     // -------------------------------------------- profile CSV (field kind = "csv")
     // No `right` column.
     Case {

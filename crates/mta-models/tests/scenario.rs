@@ -134,6 +134,110 @@ fn overrides_take_effect() {
     assert_eq!(s.sower.unwrap().soil.draft, 9000.0);
 }
 
+/// An override of a sower key hitches no sower by itself (it used to: `[sower]` created by
+/// the override meant a hitched preset sower); `sower.enabled` decides.
+#[test]
+fn a_sower_override_needs_a_hitched_sower_or_sower_enabled() {
+    // No [sower] in the file: refused, naming the first sower key given.
+    for overrides in [
+        &["sower.frame.mass=3000"][..],
+        &["run.speed=2.0", "sower.soil.draft=9000", "sower.rows=6"],
+        &["sower={frame={mass=3000}}"],
+        &["sower.preset=\"Vega-8 Profi\""],
+    ] {
+        let e = load_err("tractor-seedbed.toml", overrides);
+        assert!(
+            matches!(
+                &e,
+                ScenarioError::SowerNotHitched {
+                    disabled: false,
+                    ..
+                }
+            ),
+            "{overrides:?}: {e:?}"
+        );
+        let first = overrides
+            .iter()
+            .find(|o| o.starts_with("sower"))
+            .unwrap()
+            .split('=')
+            .next()
+            .unwrap();
+        let key = if first == "sower" {
+            "sower.frame.mass"
+        } else {
+            first
+        };
+        assert_key(&e, key);
+        assert_eq!(e.origin(), Some(Origin::Override));
+        let text = e.to_string();
+        assert!(
+            text.contains(&format!("{key}: the scenario has no sower"))
+                && text.contains("add --set sower.enabled=true to hitch one"),
+            "{text}"
+        );
+    }
+    // With sower.enabled=true (before or after the other keys): the preset sower, with them.
+    for overrides in [
+        &["sower.enabled=true", "sower.frame.mass=3000"][..],
+        &["sower.frame.mass=3000", "sower.enabled=true"],
+        &["sower={enabled=true, frame={mass=3000}}"],
+    ] {
+        let s = load("tractor-seedbed.toml", overrides).unwrap();
+        let mut expected = SowerParams::vega_8_profi();
+        expected.frame.mass = 3000.0;
+        assert_eq!(s.sower, Some(expected), "{overrides:?}");
+    }
+    // sower.enabled=false says so explicitly: no sower, its keys still checked.
+    let s = load(
+        "tractor-seedbed.toml",
+        &["sower.enabled=false", "sower.frame.mass=3000"],
+    )
+    .unwrap();
+    assert_eq!(s.sower, None);
+    let e = load_err(
+        "tractor-seedbed.toml",
+        &["sower.enabled=false", "sower.frame.mass=-1"],
+    );
+    assert_key(&e, "sower.frame.mass");
+    // On an assembly: unhitched by sower.enabled=false, its keys overridden as before.
+    let s = load("assembly-seedbed.toml", &["sower.enabled=false"]).unwrap();
+    assert_eq!(s.sower, None);
+    let s = load("assembly-seedbed.toml", &["sower.frame.mass=3000"]).unwrap();
+    assert_eq!(s.sower.unwrap().frame.mass, 3000.0);
+    // A file whose sower is unhitched (enabled = false): an override alone would change
+    // nothing, so it is refused too.
+    let off = "[sower]\nenabled = false\n";
+    let e = err(off, &["sower.frame.mass=3000"]);
+    assert!(
+        matches!(&e, ScenarioError::SowerNotHitched { disabled: true, .. }),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string().contains(
+            "sower.frame.mass: the scenario's sower is unhitched (sower.enabled = false); \
+             add --set sower.enabled=true to hitch it"
+        ),
+        "{e}"
+    );
+    let s = load_str(off, &["sower.frame.mass=3000", "sower.enabled=true"]).unwrap();
+    assert_eq!(s.sower.unwrap().frame.mass, 3000.0);
+    // Other overrides, and a sower that is not a table, are as before.
+    assert_eq!(load_str(off, &["run.speed=2.0"]).unwrap().sower, None);
+    assert!(matches!(
+        err(TRACTOR, &["sower=3"]),
+        ScenarioError::WrongType { .. }
+    ));
+    // The resolved table of a run without a sower (sower.enabled = false) loads again, and
+    // refuses a sower key alone in the same way.
+    let resolved = load("tractor-seedbed.toml", &NO).unwrap().resolved_toml();
+    assert_eq!(load_str(&resolved, &NO).unwrap().sower, None);
+    assert!(matches!(
+        err(&resolved, &["sower.rows=6"]),
+        ScenarioError::SowerNotHitched { disabled: true, .. }
+    ));
+}
+
 #[test]
 fn file_keys_deep_merge_over_the_preset() {
     let s = load_str(
@@ -619,7 +723,10 @@ fn an_inline_table_override_merges_into_the_table() {
             &["tractor.tyre={damping=100}"],
             &["tractor.tyre.damping=100"],
         ),
-        (&["sower={rows=6}"], &["sower.rows=6"]),
+        (
+            &["sower={enabled=true, rows=6}"],
+            &["sower.enabled=true", "sower.rows=6"],
+        ),
         // A changed `model` tag still replaces the preset's table.
         (
             &["tractor.tyre.rolling={model=\"smooth\", mu0=0.12, v_max=0.5}"],
@@ -742,7 +849,8 @@ fn wheel_inertias_violating_the_triangle_inequality_are_named() {
             "tractor.wheel.diametral_inertia",
         ),
     ] {
-        let e = load_err("tractor-seedbed.toml", &[set]);
+        // The assembly: a sower key alone does not hitch one on the tractor's scenario.
+        let e = load_err("assembly-seedbed.toml", &[set]);
         assert!(matches!(e, ScenarioError::Invalid { .. }), "{set}: {e}");
         assert_eq!(e.origin(), Some(Origin::Override), "{set}: {e}");
         assert_key(&e, key);

@@ -161,6 +161,24 @@ pub enum ScenarioError {
         /// File or override.
         origin: Origin,
     },
+    /// A `--set` override of a sower key on a scenario whose sower is not hitched (no
+    /// `[sower]` section, or `sower.enabled = false` in the file), without
+    /// `--set sower.enabled=...`: the override would have hitched the preset sower silently
+    /// (or had no effect).
+    #[error(
+        "{}: {key}: {}; add --set sower.enabled=true to hitch {} (from --set)",
+        file.display(),
+        if *disabled { "the scenario's sower is unhitched (sower.enabled = false)" } else { "the scenario has no sower" },
+        if *disabled { "it" } else { "one" }
+    )]
+    SowerNotHitched {
+        /// The file.
+        file: PathBuf,
+        /// The first sower key the overrides set.
+        key: String,
+        /// Whether the file has a `[sower]` section with `enabled = false` (else none).
+        disabled: bool,
+    },
     /// The field could not be built (bad parameter, unreadable or malformed CSV profile).
     #[error("{}: {key}: {}{origin}", file.display(), super::merge::escape_control(&source.to_string()))]
     Terrain {
@@ -186,7 +204,8 @@ impl ScenarioError {
             | Self::Skid { key, .. }
             | Self::UnknownPreset { key, .. }
             | Self::Value { key, .. }
-            | Self::Terrain { key, .. } => Some(key),
+            | Self::Terrain { key, .. }
+            | Self::SowerNotHitched { key, .. } => Some(key),
             Self::UnknownFieldKind { .. } => Some("field.kind"),
             Self::Io { .. } | Self::Syntax { .. } | Self::BadOverride { .. } => None,
         }
@@ -205,6 +224,7 @@ impl ScenarioError {
             | Self::UnknownFieldKind { origin, .. }
             | Self::Value { origin, .. }
             | Self::Terrain { origin, .. } => Some(*origin),
+            Self::SowerNotHitched { .. } => Some(Origin::Override),
             Self::Io { .. } | Self::Syntax { .. } | Self::BadOverride { .. } => None,
         }
     }

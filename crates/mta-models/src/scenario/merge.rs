@@ -415,6 +415,28 @@ fn apply_override(
     Ok(())
 }
 
+/// The dotted keys the overrides write, in the order given: an inline table's leaves (an
+/// empty one its own key), as [`apply_overrides`] records them.
+pub(crate) fn override_keys(overrides: &[(Vec<String>, Value)]) -> Vec<String> {
+    fn leaves(path: &mut Vec<String>, value: &Value, keys: &mut Vec<String>) {
+        match value {
+            Value::Table(t) if !t.is_empty() => {
+                for (k, v) in t {
+                    path.push(k.clone());
+                    leaves(path, v, keys);
+                    path.pop();
+                }
+            }
+            _ => keys.push(path.join(".")),
+        }
+    }
+    let mut keys = Vec::new();
+    for (path, value) in overrides {
+        leaves(&mut path.clone(), value, &mut keys);
+    }
+    keys
+}
+
 /// The dotted keys of `value`'s leaves below `path` into `keys`.
 fn leaf_keys(path: &mut Vec<String>, value: &Value, keys: &mut BTreeSet<String>) {
     match value {

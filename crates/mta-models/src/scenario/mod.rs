@@ -44,8 +44,11 @@
 //! The sections: `run` ([`RunSection`]), `field` ([`TerrainConfig`], tagged by `kind`),
 //! `tractor` (`preset`, default `"KhTZ-242K"`, and any [`TractorParams`] key), `sower`
 //! (absent: the tractor alone; else `enabled` (default true), `preset`, default
-//! `"Vega-8 Profi"`, and any [`SowerParams`] key). The key reference is in `docs/models.md`,
-//! section "Scenario files".
+//! `"Vega-8 Profi"`, and any [`SowerParams`] key). An override hitches no sower by itself:
+//! `--set sower.KEY=VALUE` on a scenario without a hitched sower (no `[sower]`, or
+//! `enabled = false` in the file) is [`ScenarioError::SowerNotHitched`] unless the overrides
+//! also set `sower.enabled` (`true` hitches the preset sower with their values). The key
+//! reference is in `docs/models.md`, section "Scenario files".
 
 mod error;
 pub mod headline;
@@ -332,7 +335,9 @@ impl Scenario {
             .iter()
             .map(|o| merge::parse_override(o.as_ref()))
             .collect::<Result<Vec<_>, _>>()?;
+        let sower_in_file = table.get("sower").cloned();
         let overridden = merge::apply_overrides(file, &mut table, &parsed)?;
+        check_sower_overrides(file, sower_in_file.as_ref(), &table, &parsed)?;
         let ctx = Ctx {
             file,
             overridden: &overridden,
@@ -454,6 +459,46 @@ impl Scenario {
             terrain,
             table,
         })
+    }
+}
+
+/// An override of a sower key hitches no sower by itself: on a scenario whose sower is not
+/// hitched (`in_file`, the file's `sower` before the overrides: absent, or a table with
+/// `enabled = false`), overrides of sower keys (`table`, after them) without one of
+/// `sower.enabled` are [`ScenarioError::SowerNotHitched`], naming the first such key. Were
+/// they accepted, `--set sower.frame.mass=3000` on a tractor-alone scenario would hitch the
+/// preset sower (a present `[sower]` means hitched), and on a file with `enabled = false` it
+/// would change nothing. `--set sower.enabled=true` (with or without other sower keys)
+/// hitches the sower, `--set sower.enabled=false` leaves it off.
+fn check_sower_overrides(
+    file: &Path,
+    in_file: Option<&Value>,
+    table: &Table,
+    overrides: &[(Vec<String>, Value)],
+) -> Result<(), ScenarioError> {
+    let disabled = match in_file {
+        None => false,
+        Some(Value::Table(t)) if t.get("enabled") == Some(&Value::Boolean(false)) => true,
+        Some(_) => return Ok(()),
+    };
+    // A `sower` that is not a table is reported as such by `split`.
+    if !matches!(table.get("sower"), Some(Value::Table(_))) {
+        return Ok(());
+    }
+    let keys = merge::override_keys(overrides);
+    if keys.iter().any(|k| k == "sower.enabled") {
+        return Ok(());
+    }
+    match keys
+        .into_iter()
+        .find(|k| k == "sower" || k.starts_with("sower."))
+    {
+        Some(key) => Err(ScenarioError::SowerNotHitched {
+            file: file.to_path_buf(),
+            key: merge::escape_control(&key),
+            disabled,
+        }),
+        None => Ok(()),
     }
 }
 
