@@ -10,6 +10,8 @@
 //!   `interrupted` and `t_end_reached`, the time of the last row).
 //!
 //! A failed run leaves `timeseries.csv` complete up to the failure and no `summary.json`.
+//! A directory at `DIR/timeseries.csv`, `DIR/summary.json` or `DIR/summary.json.tmp` is an
+//! error before the run starts.
 //! An interrupted run ([`crate::interrupt`]) stops after the row of the next sample, keeps
 //! every row, writes `summary.json` with `"interrupted": true` (its headline figures are
 //! those of the rows kept) and returns [`CliError::Interrupted`].
@@ -131,6 +133,12 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
     let _lock = lock_folder(&args.out)?;
     let csv_path = args.out.join("timeseries.csv");
     let summary_path = args.out.join("summary.json");
+    // The summary goes through `summary.json.tmp` once the run has ended: a directory there
+    // is found now, not after the whole run.
+    let summary_tmp = args.out.join("summary.json.tmp");
+    if summary_tmp.is_dir() {
+        return Err(io(&summary_tmp)(std::io::ErrorKind::IsADirectory.into()));
+    }
     // A summary of an earlier run must not survive next to a new time series.
     match std::fs::remove_file(&summary_path) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {

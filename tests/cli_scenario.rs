@@ -629,3 +629,30 @@ fn a_folder_in_use_by_another_run_is_refused() {
     assert!(!out.join("timeseries.csv").exists());
     lock.unlock().unwrap();
 }
+
+/// A directory where the run writes `summary.json.tmp` (at its end) is refused before the run
+/// starts, touching nothing: it used to run to the end, rewriting `timeseries.csv`, and fail
+/// then.
+#[test]
+fn a_directory_at_the_summarys_temporary_file_is_refused_before_the_run() {
+    let out = temp_dir("cli-scenario", "summary-tmp-dir");
+    std::fs::create_dir(out.join("summary.json.tmp")).unwrap();
+    std::fs::write(out.join("timeseries.csv"), "old").unwrap();
+    let out_s = out.to_str().unwrap();
+    let tmp = out.join("summary.json.tmp");
+    assert_fails(
+        &[
+            "simulate",
+            "scenarios/tractor-seedbed.toml",
+            "--set",
+            "run.duration=0.2",
+            "--out",
+            out_s,
+        ],
+        &[tmp.to_str().unwrap(), "is a directory"],
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("timeseries.csv")).unwrap(),
+        "old"
+    );
+}
