@@ -28,7 +28,8 @@
 //!   file; strings bare), then the headline figures ([`FIGURES`], taken from each case's
 //!   `summary.json` "headline"), one row per case with a `summary.json`, in case order;
 //!   empty cells for figures that could not be computed (or no sower). Rebuilt from all case
-//!   summaries at the end of every run, written to `summary.csv.tmp` and renamed.
+//!   summaries at the end of every run, written to `summary.csv.tmp` and renamed; shards
+//!   running at the same time into one `DIR` take turns (a lock on `DIR/.mta-summary-lock`).
 //!
 //! `--set KEY=VALUE` (as for `mta simulate`) applies to every case, before its own values;
 //! it is part of the case's overrides (so a rerun with other `--set` values does not reuse
@@ -845,9 +846,25 @@ fn check_outputs(out: &Path, todo: &[&Case]) -> Result<(), SweepError> {
     Ok(())
 }
 
-/// Rebuilds `out/summary.csv` from every case's `summary.json` (tmp file + rename); returns
-/// the number of rows.
+/// Shards running at the same time into one `out` rebuild `summary.csv` in turn (they share
+/// its temporary file's name): an exclusive lock on `out/.mta-summary-lock`, held while the
+/// summaries are read and the file written. Best effort: where the lock file cannot be made
+/// (an unwritable `out`), writing `summary.csv` fails next, with the clearer error.
+fn summary_turn(out: &Path) -> Option<std::fs::File> {
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(out.join(".mta-summary-lock"))
+        .ok()?;
+    file.lock().ok()?;
+    Some(file)
+}
+
+/// Rebuilds `out/summary.csv` from every case's `summary.json` (tmp file + rename, one shard
+/// at a time: [`summary_turn`]); returns the number of rows.
 pub fn write_summary_csv(sweep: &Sweep, cases: &[Case], out: &Path) -> Result<usize, SweepError> {
+    let _turn = summary_turn(out);
     let figures = figures();
     let mut text = String::from("case");
     for (k, _) in &sweep.parameters {

@@ -343,3 +343,58 @@ fn output_errors_are_reported_before_any_case_runs() {
         (&1.into(), &1.into(), &2.into())
     );
 }
+
+/// Shards running at once into one folder rebuild `summary.csv` in turn: while another
+/// process holds `DIR/.mta-summary-lock`, a sweep (here one whose cases are all finished,
+/// which otherwise rewrites `summary.csv` at once) waits, and then writes the full table.
+#[test]
+fn concurrent_shards_rebuild_the_summary_in_turn() {
+    let dir = temp_dir("cli-sweep", "summary-turns");
+    let file = dir.join("sweep.toml");
+    std::fs::write(
+        dir.join("base.toml"),
+        "[run]\nduration = 0.05\nsample_rate = 100.0\n",
+    )
+    .unwrap();
+    std::fs::write(
+        &file,
+        "base = \"base.toml\"\n[parameters]\n\"run.speed\" = [2.0, 2.8]\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let first = sweep(&file, &out, &[]);
+    assert_eq!(first["run"], 2);
+    let table = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    std::fs::write(out.join("summary.csv"), "placeholder").unwrap();
+
+    let lock = std::fs::File::create(out.join(".mta-summary-lock")).unwrap();
+    lock.lock().unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_mta"))
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the sweep did not wait for its turn"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("summary.csv")).unwrap(),
+        "placeholder"
+    );
+    lock.unlock().unwrap();
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{status}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("summary.csv")).unwrap(),
+        table
+    );
+}
