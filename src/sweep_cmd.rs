@@ -862,7 +862,7 @@ fn summary_turn(out: &Path) -> Option<std::fs::File> {
 }
 
 /// Rebuilds `out/summary.csv` from every case's `summary.json` (tmp file + rename, one shard
-/// at a time: [`summary_turn`]); returns the number of rows.
+/// at a time, under a lock on `out/.mta-summary-lock`); returns the number of rows.
 pub fn write_summary_csv(sweep: &Sweep, cases: &[Case], out: &Path) -> Result<usize, SweepError> {
     let _turn = summary_turn(out);
     let figures = figures();
