@@ -230,24 +230,9 @@ fn with_causes(e: &dyn std::error::Error) -> String {
     s
 }
 
-/// `s` with its control characters escaped: a key or value quoted from a file (a JSON key
-/// with a line break in it), or any message, cannot split the one-line message.
-///
-/// ```
-/// assert_eq!(mta::error::escape_control("a\nb\tc"), "a\\nb\\tc");
-/// assert_eq!(mta::error::escape_control("plain é"), "plain é");
-/// ```
-pub fn escape_control(s: &str) -> String {
-    s.chars()
-        .map(|c| {
-            if c.is_control() {
-                c.escape_default().to_string()
-            } else {
-                c.to_string()
-            }
-        })
-        .collect()
-}
+/// `s` with its control characters escaped: a key or value quoted from a file, or any
+/// message, cannot split the one-line message (the core's [`appell::error::escape_control`]).
+pub use appell::error::escape_control;
 
 /// A path for an error line: as is when it holds no control character, else quoted with
 /// its control characters escaped (`"out/a\nb.csv"`, as `{:?}` writes it), so that a file

@@ -420,3 +420,26 @@ pub(crate) fn check_result(
         Err(non_finite_result(model, ws, what, x, external))
     }
 }
+
+/// `s` with its control characters escaped (`\n`, `\r`, `\u{0}`, ...): user text quoted in
+/// an error (a name from a file, a key, a value, a parser's message) cannot split the
+/// message over lines.
+///
+/// ```
+/// assert_eq!(appell::error::escape_control("a\nb\tc"), "a\\nb\\tc");
+/// assert_eq!(appell::error::escape_control("plain é"), "plain é");
+/// ```
+pub fn escape_control(s: &str) -> String {
+    if !s.chars().any(char::is_control) {
+        return s.to_string();
+    }
+    s.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}

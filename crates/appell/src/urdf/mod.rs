@@ -42,7 +42,7 @@ pub use export::{UrdfExport, write_urdf};
 use thiserror::Error;
 
 use crate::builder::{ModelBuilder, WORLD};
-use crate::error::{ElementKind, ModelError};
+use crate::error::{ElementKind, ModelError, escape_control};
 use crate::inertia::Inertia;
 use crate::joint::JointKind;
 use crate::model::Model;
@@ -185,19 +185,6 @@ pub fn parse_urdf(text: &str, root: RootJoint) -> Result<Model, UrdfError> {
     builder_from_robot(&robot, root)?
         .build()
         .map_err(UrdfError::from)
-}
-
-/// `s` with its control characters escaped (`\n`, `\u{0}`, ...): one line.
-fn escape_control(s: &str) -> String {
-    s.chars()
-        .map(|c| {
-            if c.is_control() {
-                c.escape_default().to_string()
-            } else {
-                c.to_string()
-            }
-        })
-        .collect()
 }
 
 /// Names end up in error messages (one line each): no control characters.

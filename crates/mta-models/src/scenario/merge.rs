@@ -1,6 +1,7 @@
 //! Layering of TOML tables: a scenario's keys over a preset's serialized form, with the
 //! checks that name the key (unknown key, wrong type), and `--set` overrides.
 
+pub(crate) use appell::error::escape_control;
 use std::collections::BTreeSet;
 use std::path::Path;
 
@@ -77,23 +78,6 @@ pub(crate) fn one_line(message: &str) -> String {
         .collect::<Vec<_>>()
         .join("; ");
     escape_control(&joined)
-}
-
-/// `s` with its control characters escaped (`\n`, `\r`, `\u{0}`): user text (a quoted key,
-/// a value, a path) cannot break an error message over lines.
-pub(crate) fn escape_control(s: &str) -> String {
-    if !s.chars().any(char::is_control) {
-        return s.to_string();
-    }
-    s.chars()
-        .map(|c| {
-            if c.is_control() {
-                c.escape_default().to_string()
-            } else {
-                c.to_string()
-            }
-        })
-        .collect()
 }
 
 /// `prefix.key`.
