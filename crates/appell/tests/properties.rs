@@ -652,6 +652,48 @@ proptest! {
         let (ta, tb) = (kinetic_energy(ma, &wa), kinetic_energy(mb, &wb));
         prop_assert!((ta - tb).abs() <= ALG_TOL * (ta + 1e-12), "T: {ta} vs {tb}");
     }
+
+    /// URDF export: the tree written by `write_urdf` and read back has the same M and h (to
+    /// the rounding of the placements' `rpy` angles); written with one-DOF chains for the
+    /// ball and free joints, the same body poses and, at $\dot q = H(q)\,u$, the same kinetic
+    /// energy.
+    #[test]
+    fn urdf_export_reads_back_the_same_dynamics(specs in tree_spec()) {
+        use appell::urdf::{RootJoint, UrdfExport, parse_urdf, write_urdf};
+        let c = build(&specs, FreeAs::Free);
+        let m = &c.model;
+        let back = parse_urdf(&write_urdf(m, &UrdfExport::default()).unwrap(), RootJoint::Fixed).unwrap();
+        prop_assert_eq!(back.q_names(), m.q_names());
+        let (mut ws, mut wb) = (Workspace::new(m), Workspace::new(&back));
+        let mass = mass_matrix(m, &mut ws, &c.q).unwrap().clone();
+        let mass_b = mass_matrix(&back, &mut wb, &c.q).unwrap().clone();
+        let scale = 1.0 + mass.amax();
+        prop_assert!((&mass_b - &mass).amax() <= ALG_TOL * scale, "M: {:e}", (&mass_b - &mass).amax());
+        let h = bias(m, &mut ws, &c.q, &c.u).unwrap().clone();
+        let h_b = bias(&back, &mut wb, &c.q, &c.u).unwrap().clone();
+        let hscale = 1.0 + h.amax();
+        prop_assert!((&h_b - &h).amax() <= ALG_TOL * hscale, "h: {:e}", (&h_b - &h).amax());
+
+        let options = UrdfExport::default().with_one_dof_joints(true);
+        let chain = parse_urdf(&write_urdf(m, &options).unwrap(), RootJoint::Fixed).unwrap();
+        prop_assert_eq!(chain.nu(), m.nu());
+        let mut qdot = vec![0.0; m.nq()];
+        m.q_dot(&c.q, &c.u, &mut qdot).unwrap();
+        let pick = |x: &[f64]| -> Vec<f64> {
+            chain.q_names().iter().map(|n| x[m.q_index(n).unwrap()]).collect()
+        };
+        let mut wc = Workspace::new(&chain);
+        update_kinematics(m, &mut ws, &c.q, &c.u).unwrap();
+        update_kinematics(&chain, &mut wc, &pick(&c.q), &pick(&qdot)).unwrap();
+        for body in m.body_ids() {
+            let other = chain.body_id(&m.body(body).name).unwrap();
+            let (p, pc) = (ws.pose(body), wc.pose(other));
+            let err = (p.rotation - pc.rotation).amax().max((p.translation - pc.translation).amax());
+            prop_assert!(err <= ALG_TOL * (1.0 + p.translation.amax()), "pose of {}: {err:e}", m.body(body).name);
+        }
+        let (t, tc) = (kinetic_energy(m, &ws), kinetic_energy(&chain, &wc));
+        prop_assert!((t - tc).abs() <= ALG_TOL * (1.0 + t), "kinetic energy {t} against {tc}");
+    }
 }
 
 /// The generator really produces every feature the properties claim to cover.
