@@ -167,11 +167,12 @@ pub enum SweepError {
         message: String,
     },
     /// Something of the other kind is in the way of a file or folder the sweep writes (a
-    /// folder at `DIR/summary.csv`, a file at `DIR/case-NNNN`): found before any case runs.
+    /// folder at `DIR/summary.csv`; a file, or a symbolic link to no folder, at
+    /// `DIR/case-NNNN`): found before any case runs.
     #[error(
         "{}: is {}, where the sweep writes {}; remove it or use another --out",
         shown(path),
-        if *expected_dir { "a file" } else { "a directory" },
+        if *expected_dir { "not a directory" } else { "a directory" },
         if *expected_dir { "a case's folder" } else { "a file" }
     )]
     InTheWay {

@@ -300,7 +300,12 @@ fn output_errors_are_reported_before_any_case_runs() {
     let b = dir.join("b");
     std::fs::create_dir_all(&b).unwrap();
     std::fs::write(b.join("case-0001"), "x").unwrap();
-    refused(&b, &["b/case-0001", "is a file"]);
+    refused(&b, &["b/case-0001", "is not a directory"]);
+    // A symbolic link to nothing where case 0's folder goes: not called a file.
+    let b2 = dir.join("b2");
+    std::fs::create_dir_all(&b2).unwrap();
+    std::os::unix::fs::symlink(dir.join("nowhere"), b2.join("case-0000")).unwrap();
+    refused(&b2, &["b2/case-0000", "is not a directory"]);
     assert_eq!(case_dirs(&b), ["case-0001"]);
 
     // A directory where case 0 writes its summary (the run would fail at its very end).
