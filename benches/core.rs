@@ -20,7 +20,7 @@
 //! constraints or loads: a lower bound for any forward dynamics of this tree) and
 //! `reduced_dynamics` (everything). The core's share is `reduced_dynamics` − `force_elements`.
 //! The models of the other groups include `assembly_tree`, the same tree written as URDF with
-//! one-DOF joints (`benches/data/assembly_tree.urdf`, `cargo run --example assembly_urdf`), so
+//! one-DOF joints (`benches/data/assembly_tree.urdf`, written by `mta urdf scenarios/assembly-seedbed.toml --one-dof --out benches/data/assembly_tree.urdf`), so
 //! that Pinocchio times it too.
 //! `MTA_BENCH_PIECES=1` also prints the pieces as a table of minimum times over 1 ms batches
 //! (robust on a loaded machine; `cargo bench --bench core -- none` skips criterion's runs).

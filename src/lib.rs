@@ -65,3 +65,4 @@ pub mod reproduce;
 pub mod scenario_cmd;
 pub mod state_file;
 pub mod sweep_cmd;
+pub mod urdf_cmd;

@@ -145,6 +145,11 @@ enum Command {
     /// ISO 8608 class).
     #[command(display_order = 6, after_help = mta::profile_cmd::EXAMPLES)]
     Profile(mta::profile_cmd::ProfileArgs),
+    /// Write the kinematic tree of a scenario's assembly (bodies, joints, masses,
+    /// placements) as URDF, for viewers and other dynamics libraries; the constraints,
+    /// tyres, soil and governor have no URDF form and are left out.
+    #[command(display_order = 7, after_help = URDF_EXAMPLES)]
+    Urdf(mta::urdf_cmd::UrdfArgs),
 }
 
 // Examples of `--help`: real commands, run from the repository root.
@@ -166,6 +171,10 @@ const MODES_EXAMPLES: &str = "\
 Examples:
   mta modes scenarios/tractor-seedbed.toml
   mta modes scenarios/assembly-seedbed.toml --set tractor.tyre.stiffness=400e3 --json";
+const URDF_EXAMPLES: &str = "\
+Examples:
+  mta urdf scenarios/assembly-seedbed.toml --out assembly.urdf
+  mta urdf scenarios/tractor-seedbed.toml --one-dof --set tractor.front.mass=5000 > tractor.urdf";
 const SWEEP_EXAMPLES: &str = "\
 Examples:
   mta sweep sweeps/example.toml --out out/sweep --jobs 2 --set run.duration=5
@@ -213,6 +222,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Profile(args) => Ok(mta::profile_cmd::run(&args)?),
         Command::Sweep(args) => Ok(mta::sweep_cmd::run(&args).map(|_| ())?),
         Command::Modes(args) => Ok(mta::modes_cmd::run(&args)?),
+        Command::Urdf(args) => Ok(mta::urdf_cmd::run(&args)?),
         Command::Reproduce {
             out,
             duration,

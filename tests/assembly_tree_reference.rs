@@ -4,7 +4,7 @@
 //! `nonLinearEffects`, `computeGeneralizedGravity`, `rnea`, `aba`, `computeKineticEnergy`) by
 //! `tests/data/assembly/gen_pinocchio.py` from `benches/data/assembly_tree.urdf` — the shipped
 //! presets' tree as this project's URDF export writes it, with the front half-frame's free
-//! joint and the sower's ball hitch as chains of one-DOF joints (`tests/assembly_urdf.rs`
+//! joint and the sower's ball hitch as chains of one-DOF joints (`tests/cli_urdf.rs`
 //! keeps the file in step with the presets) — at four seeded random states.
 //!
 //! Two routes:

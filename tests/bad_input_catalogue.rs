@@ -834,6 +834,24 @@ const CASES: &[Case] = &[
         args: &["modes", "{M}/tests/data/trees/chain_5.urdf"],
         needles: &["chain_5.urdf", "model file type", "scenario .toml"],
     },
+    // `urdf` takes a scenario, and writes a file (not into a folder).
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &["urdf", "{M}/tests/data/trees/chain_5.urdf"],
+        needles: &["chain_5.urdf", "model file type", "scenario .toml"],
+    },
+    Case {
+        kind: "cli",
+        files: &[("outdir", Dir)],
+        args: &[
+            "urdf",
+            "{M}/scenarios/tractor-seedbed.toml",
+            "--out",
+            "{D}/outdir",
+        ],
+        needles: &["--out {D}/outdir", "is a directory", "URDF file"],
+    },
     // A URDF simulation's --out is the CSV file: a directory there is named as such (it
     // was the bare "Is a directory (os error 21)").
     Case {

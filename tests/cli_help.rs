@@ -15,13 +15,14 @@ fn help(args: &[&str]) -> String {
     String::from_utf8(o.stdout).expect("UTF-8")
 }
 
-const SUBCOMMANDS: [&str; 6] = [
+const SUBCOMMANDS: [&str; 7] = [
     "reproduce",
     "simulate",
     "inspect",
     "modes",
     "sweep",
     "profile",
+    "urdf",
 ];
 
 #[test]

@@ -4,7 +4,7 @@ random states: the reference of tests/assembly_tree_reference.rs.
 
 usage: python3 gen_pinocchio.py  (with the `pin` package; writes pinocchio.json beside this file)
 
-The URDF is written by this project's exporter (`cargo run --example assembly_urdf`); every
+The URDF is written by this project's exporter (`mta urdf scenarios/assembly-seedbed.toml --one-dof --out benches/data/assembly_tree.urdf`); every
 number in the JSON is computed by Pinocchio from it, nothing by this project.
 """
 import json
