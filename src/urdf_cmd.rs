@@ -7,8 +7,10 @@
 //! front half-frame's free joint and the sower's ball hitch are written as `floating` and
 //! `spherical` joints (the latter an extension that urdfdom does not read), or with
 //! `--one-dof` as chains of one-DOF joints named after the coordinates, with the revolute
-//! joints bounded at ±π (the form Pinocchio's fixed-base tools read). Without `--out` the
-//! file goes to standard output; with it, it is written whole (a temporary file and a rename).
+//! joints bounded at ±π (the form Pinocchio's fixed-base tools read). Each body with mass is
+//! drawn as its inertia-equivalent box (`<visual>`; `--no-visuals` leaves them out): the model
+//! has no other geometry. Without `--out` the file goes to standard output; with it, it is
+//! written whole (a temporary file and a rename).
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -32,6 +34,10 @@ pub struct UrdfArgs {
     /// (for urdfdom and Pinocchio).
     #[arg(long = "one-dof")]
     pub one_dof: bool,
+    /// Leave out the `<visual>` boxes (by default each body with mass is drawn as its
+    /// inertia-equivalent box, so that a URDF viewer shows the mass distribution).
+    #[arg(long = "no-visuals")]
+    pub no_visuals: bool,
     /// Output file (default: standard output).
     #[arg(long, value_name = "FILE.urdf")]
     pub out: Option<PathBuf>,
@@ -65,7 +71,9 @@ pub fn urdf_text(args: &UrdfArgs) -> Result<String, CliError> {
     } else {
         "khtz_242k"
     };
-    let mut options = UrdfExport::default().with_robot_name(name);
+    let mut options = UrdfExport::default()
+        .with_robot_name(name)
+        .with_inertia_boxes(!args.no_visuals);
     if args.one_dof {
         options = options
             .with_one_dof_joints(true)

@@ -12,6 +12,12 @@
       <mass value="4560"/>
       <inertia ixx="2492.8" ixy="0" ixz="0" iyy="3161.6000000000004" iyz="0" izz="3708.7999999999997"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 -0 0"/>
+      <geometry>
+        <box size="2.4 2 1.6000000000000005"/>
+      </geometry>
+    </visual>
   </link>
   <link name="front.x_link">
     <inertial>
@@ -54,6 +60,12 @@
       <mass value="250"/>
       <inertia ixx="35" ixy="0" ixz="0" iyy="60" iyz="0" izz="35"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 -0 0"/>
+      <geometry>
+        <box size="1.2 0.4898979485566356 1.2"/>
+      </geometry>
+    </visual>
   </link>
   <link name="fr">
     <inertial>
@@ -61,6 +73,12 @@
       <mass value="250"/>
       <inertia ixx="35" ixy="0" ixz="0" iyy="60" iyz="0" izz="35"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 -0 0"/>
+      <geometry>
+        <box size="1.2 0.4898979485566356 1.2"/>
+      </geometry>
+    </visual>
   </link>
   <link name="articulation">
     <inertial>
@@ -75,6 +93,12 @@
       <mass value="3040"/>
       <inertia ixx="1509.8666666666668" ixy="0" ixz="0" iyy="1509.8666666666668" iyz="0" izz="2026.6666666666667"/>
     </inertial>
+    <visual>
+      <origin xyz="-0.85 0 0" rpy="0 -0 0"/>
+      <geometry>
+        <box size="2 2 1.4000000000000001"/>
+      </geometry>
+    </visual>
   </link>
   <link name="rl">
     <inertial>
@@ -82,6 +106,12 @@
       <mass value="250"/>
       <inertia ixx="35" ixy="0" ixz="0" iyy="60" iyz="0" izz="35"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 -0 0"/>
+      <geometry>
+        <box size="1.2 0.4898979485566356 1.2"/>
+      </geometry>
+    </visual>
   </link>
   <link name="rr">
     <inertial>
@@ -89,6 +119,12 @@
       <mass value="250"/>
       <inertia ixx="35" ixy="0" ixz="0" iyy="60" iyz="0" izz="35"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 -0 0"/>
+      <geometry>
+        <box size="1.2 0.4898979485566356 1.2"/>
+      </geometry>
+    </visual>
   </link>
   <link name="sower">
     <inertial>
@@ -96,6 +132,12 @@
       <mass value="2500"/>
       <inertia ixx="6833.333333333333" ixy="0" ixz="0" iyy="1133.3333333333333" iyz="0" izz="7366.666666666667"/>
     </inertial>
+    <visual>
+      <origin xyz="-2.5999999999999996 0 0.25" rpy="0 -0 0"/>
+      <geometry>
+        <box size="2 5.6 1.199999999999999"/>
+      </geometry>
+    </visual>
   </link>
   <link name="hitch.yaw_link">
     <inertial>
@@ -117,6 +159,12 @@
       <mass value="60"/>
       <inertia ixx="2.5" ixy="0" ixz="0" iyy="4" iyz="0" izz="2.5"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 -0 0"/>
+      <geometry>
+        <box size="0.6324555320336759 0.31622776601683794 0.6324555320336759"/>
+      </geometry>
+    </visual>
   </link>
   <link name="sr">
     <inertial>
@@ -124,6 +172,12 @@
       <mass value="60"/>
       <inertia ixx="2.5" ixy="0" ixz="0" iyy="4" iyz="0" izz="2.5"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 -0 0"/>
+      <geometry>
+        <box size="0.6324555320336759 0.31622776601683794 0.6324555320336759"/>
+      </geometry>
+    </visual>
   </link>
   <joint name="front.x" type="prismatic">
     <origin xyz="0 0 0" rpy="0 -0 0"/>

@@ -343,3 +343,64 @@ fn names_the_export_adds_do_not_clash() {
     assert_eq!(chain.nq(), model.nq());
     assert_eq!(chain.total_mass(), model.total_mass());
 }
+
+/// The inertia-equivalent boxes: a body whose inertia is a uniform box's (turned by its
+/// inertial frame) is drawn as that box: at its centre of mass, of the box's inertia (edges
+/// and axes in whatever order the eigen solver gives them, so compared through the inertia
+/// the drawn box has); massless bodies get none.
+#[test]
+fn inertia_boxes_are_the_uniform_boxes_of_the_bodies_inertias() {
+    let size = Vec3::new(1.2, 0.5, 0.3);
+    let turn = Transform::from_xyz_rpy(Vec3::new(0.1, -0.2, 0.3), Vec3::new(0.4, -0.3, 1.1));
+    let cuboid = Inertia::cuboid(8.0, Vec3::zeros(), size);
+    let mut b = ModelBuilder::new();
+    b.body("block", Inertia::in_frame(8.0, &turn, cuboid.inertia));
+    b.body("carrier", Inertia::zero());
+    b.joint(
+        "slide",
+        JointKind::Prismatic { axis: Vec3::x() },
+        WORLD,
+        "carrier",
+        Transform::identity(),
+    );
+    b.joint(
+        "hinge",
+        JointKind::Revolute { axis: Vec3::z() },
+        "carrier",
+        "block",
+        Transform::identity(),
+    );
+    let model = b.build().expect("valid");
+    let body = model.body(model.body_id("block").unwrap()).inertia;
+    let text = write_urdf(&model, &UrdfExport::default().with_inertia_boxes(true)).expect("writes");
+    let robot = urdf_rs::read_from_string(&text).expect("valid URDF");
+    let link = |name: &str| robot.links.iter().find(|l| l.name == name).expect("link");
+    assert!(
+        link("carrier").visual.is_empty(),
+        "a massless body has no box"
+    );
+    let visual = &link("block").visual;
+    assert_eq!(visual.len(), 1);
+    let urdf_rs::Geometry::Box { size: edges } = &visual[0].geometry else {
+        panic!("{:?}", visual[0].geometry)
+    };
+    let mut got = edges.0;
+    got.sort_by(f64::total_cmp);
+    let mut want = [size.x, size.y, size.z];
+    want.sort_by(f64::total_cmp);
+    close("edges", &got, &want, 1e-12);
+    let o = &visual[0].origin;
+    close("centre", &o.xyz.0, body.com.as_slice(), 1e-15);
+    let axes = Transform::from_xyz_rpy(Vec3::zeros(), Vec3::from(o.rpy.0)).rotation;
+    let drawn = Inertia::cuboid(8.0, Vec3::zeros(), Vec3::from(edges.0)).inertia;
+    let drawn = axes * drawn * axes.transpose();
+    close(
+        "inertia of the drawn box",
+        drawn.as_slice(),
+        body.inertia.as_slice(),
+        1e-12,
+    );
+    // Without the option, no visuals.
+    let plain = write_urdf(&model, &UrdfExport::default()).expect("writes");
+    assert!(!plain.contains("<visual"));
+}

@@ -9,6 +9,7 @@
 //! | [`JointKind::Spherical`] | `spherical` (the urdf-rs extension this crate reads), or three `revolute`s |
 //! | [`JointKind::Free`] | `floating`, or three `prismatic`s and three `revolute`s |
 //! | a frame that is not a body's own link | a massless link on a `fixed` joint |
+//! | (optional) a body's mass distribution | its inertia-equivalent box as the link's `<visual>` ([`inertia_boxes`](UrdfExport::inertia_boxes)) |
 //!
 //! With [`one_dof_joints`](UrdfExport::one_dof_joints) a spherical joint `J` becomes the
 //! chain `J.yaw` (about $z$), `J.pitch` ($y$), `J.roll` ($x$) through massless links, and a
@@ -49,6 +50,12 @@ pub struct UrdfExport {
     /// Limits $\pm$ this many metres on every prismatic joint (URDF requires limits there;
     /// the model has none). Default 1000.
     pub prismatic_limit: f64,
+    /// Draw each body with mass as its inertia-equivalent box (a `<visual>`): the uniform
+    /// box of the body's mass with the same central inertia, at the centre of mass, along
+    /// the principal axes, edges $a_i = \sqrt{6 (J_j + J_k - J_i)/m}$ from the principal
+    /// moments $J_i$. The model has no geometry of its own; this makes a viewer show the mass
+    /// distribution (as Drake's and MuJoCo's inertia displays do). Default off.
+    pub inertia_boxes: bool,
 }
 
 impl UrdfExport {
@@ -72,6 +79,11 @@ impl UrdfExport {
         self.prismatic_limit = limit;
         self
     }
+    /// With [`inertia_boxes`](Self::inertia_boxes) set.
+    pub fn with_inertia_boxes(mut self, on: bool) -> Self {
+        self.inertia_boxes = on;
+        self
+    }
 }
 
 impl Default for UrdfExport {
@@ -81,6 +93,7 @@ impl Default for UrdfExport {
             one_dof_joints: false,
             revolute_limit: None,
             prismatic_limit: 1e3,
+            inertia_boxes: false,
         }
     }
 }
@@ -122,7 +135,11 @@ pub fn write_urdf(model: &Model, options: &UrdfExport) -> Result<String, UrdfErr
     };
     w.links.push(massless_link(WORLD));
     for body in model.bodies() {
-        w.links.push(body_link(body));
+        let mut link = body_link(body);
+        if options.inertia_boxes {
+            link.visual.extend(inertia_box(&body.inertia));
+        }
+        w.links.push(link);
         let parent = body
             .parent
             .map_or(WORLD, |p| model.body(p).name.as_str())
@@ -374,4 +391,29 @@ fn body_link(body: &Body) -> urdf_rs::Link {
         visual: Vec::new(),
         collision: Vec::new(),
     }
+}
+
+/// The inertia-equivalent box of `i` ([`UrdfExport::inertia_boxes`]); none for a massless body.
+fn inertia_box(i: &crate::inertia::Inertia) -> Option<urdf_rs::Visual> {
+    if i.mass <= 0.0 {
+        return None;
+    }
+    let eig = ((i.inertia + i.inertia.transpose()) * 0.5).symmetric_eigen();
+    let mut axes = eig.eigenvectors;
+    if axes.determinant() < 0.0 {
+        axes.set_column(2, &(-axes.column(2)));
+    }
+    let j = eig.eigenvalues;
+    let edge = |k: usize| {
+        let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+        (6.0 * (j[a] + j[b] - j[k]) / i.mass).max(0.0).sqrt()
+    };
+    Some(urdf_rs::Visual {
+        name: None,
+        origin: origin(&Transform::new(axes, i.com)),
+        geometry: urdf_rs::Geometry::Box {
+            size: urdf_rs::Vec3([edge(0), edge(1), edge(2)]),
+        },
+        material: None,
+    })
 }
