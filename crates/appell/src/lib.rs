@@ -97,7 +97,7 @@
 //!
 //! | concept | type or function |
 //! |---|---|
-//! | the tree: bodies, joints, frames, constraints, force elements, gravity; immutable once built | [`Model`], built by [`ModelBuilder`] (bodies, joints and frames by name, in any order; [`WORLD`] is the fixed root), or by `urdf::load_urdf` (feature `urdf`; `urdf::write_urdf` writes the tree back) |
+//! | the tree: bodies, joints, frames, constraints, force elements, gravity; immutable once built | [`Model`], built by [`ModelBuilder`] (bodies, joints and frames by name, in any order; [`WORLD`] is the fixed root), or by `urdf::load_urdf` (feature `urdf`; `urdf::load_urdf_builder` to add constraints and loads before building; `urdf::write_urdf` writes the tree back) |
 //! | mass, centre of mass and central inertia of a body | [`Inertia`]; spatial algebra in [`spatial`] ([`Transform`], [`Motion`], [`Force`], [`SpatialInertia`]) |
 //! | how a joint moves, its $q$ and $u$ (the table in [`JointKind`]); $\dot q = H(q) u$ | [`JointKind`]: `Fixed`, `Revolute`, `Prismatic`, `Spherical` (Cardan angles), `Free` |
 //! | the state integrated: time, coordinates, independent velocities | [`State`] ($v = u$ without constraints, the pseudo-velocities with) |

@@ -168,23 +168,65 @@ pub enum UrdfError {
 
 /// Reads a URDF file into a [`Model`].
 pub fn load_urdf(path: impl AsRef<Path>, root: RootJoint) -> Result<Model, UrdfError> {
+    load_urdf_builder(path, root)?
+        .build()
+        .map_err(UrdfError::from)
+}
+
+/// Parses URDF text into a [`Model`].
+pub fn parse_urdf(text: &str, root: RootJoint) -> Result<Model, UrdfError> {
+    parse_urdf_builder(text, root)?
+        .build()
+        .map_err(UrdfError::from)
+}
+
+/// Parses URDF text into a [`ModelBuilder`] holding its bodies, joints and frames, to which
+/// constraints, force elements and frames can be added before
+/// [`build`](ModelBuilder::build): a vehicle described in URDF with its wheels' rolling
+/// constraints, say. [`parse_urdf`] is this followed by `build()`.
+///
+/// ```
+/// use appell::urdf::{RootJoint, parse_urdf_builder};
+/// use appell::{PointVelocity, Vec3};
+///
+/// // A sleigh on two slides and a heading hinge, with a knife edge at its origin.
+/// let urdf = r#"<robot name="sleigh">
+///   <link name="x"/><link name="y"/>
+///   <link name="sleigh"><inertial><mass value="1.5"/>
+///     <inertia ixx="0.2" iyy="0.2" izz="0.2" ixy="0" ixz="0" iyz="0"/></inertial></link>
+///   <joint name="x" type="prismatic"><parent link="world_base"/><child link="x"/>
+///     <axis xyz="1 0 0"/><limit lower="-1e3" upper="1e3" effort="0" velocity="0"/></joint>
+///   <joint name="y" type="prismatic"><parent link="x"/><child link="y"/>
+///     <axis xyz="0 1 0"/><limit lower="-1e3" upper="1e3" effort="0" velocity="0"/></joint>
+///   <joint name="theta" type="continuous"><parent link="y"/><child link="sleigh"/>
+///     <axis xyz="0 0 1"/></joint>
+///   <link name="world_base"/>
+/// </robot>"#;
+/// let mut b = parse_urdf_builder(urdf, RootJoint::Fixed)?;
+/// b.constraint(PointVelocity::knife_edge("blade", "sleigh", Vec3::zeros(), Vec3::y()));
+/// let model = b.build()?;
+/// assert_eq!((model.nu(), model.nv()), (3, 2));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn parse_urdf_builder(text: &str, root: RootJoint) -> Result<ModelBuilder, UrdfError> {
+    let robot = urdf_rs::read_from_string(text).map_err(|e| UrdfError::Parse {
+        message: escape_control(&e.to_string()),
+    })?;
+    check_names(&robot)?;
+    builder_from_robot(&robot, root)
+}
+
+/// Reads a URDF file into a [`ModelBuilder`] ([`parse_urdf_builder`]).
+pub fn load_urdf_builder(
+    path: impl AsRef<Path>,
+    root: RootJoint,
+) -> Result<ModelBuilder, UrdfError> {
     let path = path.as_ref();
     let text = std::fs::read_to_string(path).map_err(|source| UrdfError::Read {
         path: path.to_path_buf(),
         source,
     })?;
-    parse_urdf(&text, root)
-}
-
-/// Parses URDF text into a [`Model`].
-pub fn parse_urdf(text: &str, root: RootJoint) -> Result<Model, UrdfError> {
-    let robot = urdf_rs::read_from_string(text).map_err(|e| UrdfError::Parse {
-        message: escape_control(&e.to_string()),
-    })?;
-    check_names(&robot)?;
-    builder_from_robot(&robot, root)?
-        .build()
-        .map_err(UrdfError::from)
+    parse_urdf_builder(&text, root)
 }
 
 /// Names end up in error messages (one line each): no control characters.
