@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use mta_models::modes::{ModalAnalysis, ModesError, assembly_modes, coordinate_label};
-use mta_models::scenario::{ResolvedScenario, Scenario};
+use mta_models::scenario::ResolvedScenario;
 
 use crate::error::CliError;
 
@@ -47,17 +47,11 @@ pub struct ModesReport {
 
 /// Loads the scenario and computes its modes.
 pub fn analyse(args: &ModesArgs) -> Result<ModesReport, CliError> {
-    // A URDF (or any other file) would be read as TOML and fail with a syntax error.
-    let ext = args.scenario.extension().and_then(|e| e.to_str());
-    if !ext.is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
-        return Err(CliError::Argument {
-            option: "SCENARIO",
-            value: crate::error::shown(&args.scenario),
-            reason: "unknown model file type (modes expects a scenario .toml)",
-        });
-    }
-    crate::scenario_cmd::check_overrides(&args.set)?;
-    let scenario = Scenario::load(&args.scenario, &args.set)?;
+    let scenario = crate::scenario_cmd::load_scenario_only(
+        &args.scenario,
+        &args.set,
+        "unknown model file type (modes expects a scenario .toml)",
+    )?;
     let path = args.scenario.clone();
     let (analysis, rolling_regularised) =
         assembly_modes(&scenario.assembly_config()).map_err(|e| match e {

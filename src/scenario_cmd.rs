@@ -113,6 +113,26 @@ pub fn check_overrides(overrides: &[String]) -> Result<(), CliError> {
     }
 }
 
+/// Loads the scenario file `path` with the `--set` overrides for a subcommand that takes
+/// scenarios only (`modes`, `urdf`): another file type (a URDF, say, which would be read as
+/// TOML and fail with a syntax error) is refused with `reason`.
+pub fn load_scenario_only(
+    path: &std::path::Path,
+    overrides: &[String],
+    reason: &'static str,
+) -> Result<mta_models::scenario::ResolvedScenario, CliError> {
+    let ext = path.extension().and_then(|e| e.to_str());
+    if !ext.is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
+        return Err(CliError::Argument {
+            option: "SCENARIO",
+            value: crate::error::shown(path),
+            reason,
+        });
+    }
+    check_overrides(overrides)?;
+    Ok(Scenario::load(path, overrides)?)
+}
+
 /// Runs the scenario (see the module documentation).
 pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError> {
     let started = Instant::now();

@@ -17,7 +17,6 @@ use std::sync::Arc;
 
 use appell::urdf::{UrdfExport, write_urdf};
 use mta_models::assembly::Assembly;
-use mta_models::scenario::Scenario;
 use mta_models::terrain::Flat;
 
 use crate::error::CliError;
@@ -48,16 +47,11 @@ pub struct UrdfArgs {
 
 /// The URDF text of the scenario's assembly tree.
 pub fn urdf_text(args: &UrdfArgs) -> Result<String, CliError> {
-    let ext = args.scenario.extension().and_then(|e| e.to_str());
-    if !ext.is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
-        return Err(CliError::Argument {
-            option: "SCENARIO",
-            value: crate::error::shown(&args.scenario),
-            reason: "unknown model file type (urdf expects a scenario .toml)",
-        });
-    }
-    crate::scenario_cmd::check_overrides(&args.set)?;
-    let scenario = Scenario::load(&args.scenario, &args.set)?;
+    let scenario = crate::scenario_cmd::load_scenario_only(
+        &args.scenario,
+        &args.set,
+        "unknown model file type (urdf expects a scenario .toml)",
+    )?;
     let path = args.scenario.clone();
     // The tree does not depend on the field (the tyres and soil that sample it are not written).
     let assembly = Assembly::build(&scenario.assembly_config(), Arc::new(Flat::new(0.0))).map_err(

@@ -18,24 +18,19 @@
 //! $h^2$, far less), hence the tolerance 1e-9 relative to the largest acceleration; measured:
 //! 4e-11.
 
+mod common;
+
 use appell::reduced::{choose_partition, pseudo_from_velocities, reduced_dynamics};
 use appell::urdf::{RootJoint, parse_urdf_builder};
 use appell::{
     DrivenJoint, JointCoupling, Model, Plane, PointVelocity, RollingContact, TimeFunction, Vec3,
     Workspace,
 };
+use common::json_numbers;
 use serde_json::Value;
 
 fn reference() -> Value {
     serde_json::from_str(include_str!("data/assembly/constrained.json")).expect("valid JSON")
-}
-
-fn numbers(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .expect("array")
-        .iter()
-        .map(|x| x.as_f64().expect("number"))
-        .collect()
 }
 
 fn text(v: &Value) -> &str {
@@ -61,7 +56,7 @@ fn constrained(spec: &Value) -> Model {
         ));
     }
     for c in spec["no_side_slip"].as_array().expect("no_side_slip") {
-        let p = numbers(&c["point"]);
+        let p = json_numbers(&c["point"]);
         b.constraint(PointVelocity::no_side_slip(
             text(&c["name"]),
             text(&c["body"]),
@@ -114,11 +109,11 @@ fn the_reduced_equations_on_the_assembly_tree_match_the_multiplier_solution() {
         .enumerate()
     {
         let (q, u, tau) = (
-            pick(&numbers(&s["q"])),
-            pick(&numbers(&s["u"])),
-            pick(&numbers(&s["tau"])),
+            pick(&json_numbers(&s["q"])),
+            pick(&json_numbers(&s["u"])),
+            pick(&json_numbers(&s["tau"])),
         );
-        let want = pick(&numbers(&s["udot"]));
+        let want = pick(&json_numbers(&s["udot"]));
         choose_partition(&model, &mut ws, 0.0, &q).expect("a partition");
         let mut v = vec![0.0; model.nv()];
         pseudo_from_velocities(&ws, &u, &mut v);

@@ -18,6 +18,9 @@
 //! Tolerance: 1e-9 absolute or 1e-8 relative per element, as for the other Pinocchio trees
 //! (`tests/reference_trees.rs`).
 
+mod common;
+
+use common::json_numbers;
 use std::sync::Arc;
 
 use appell::dynamics::{
@@ -37,14 +40,6 @@ const RTOL: f64 = 1e-8;
 
 fn reference() -> Value {
     serde_json::from_str(include_str!("data/assembly/pinocchio.json")).expect("valid JSON")
-}
-
-fn numbers(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .expect("array")
-        .iter()
-        .map(|x| x.as_f64().expect("number"))
-        .collect()
 }
 
 /// Position in Pinocchio's order of each of `model`'s coordinates (matched by name).
@@ -105,18 +100,23 @@ fn states(model: &Model) -> Vec<Ref> {
         .expect("states")
         .iter()
         .map(|s| {
-            let rows: Vec<Vec<f64>> = s["M"].as_array().expect("M").iter().map(numbers).collect();
+            let rows: Vec<Vec<f64>> = s["M"]
+                .as_array()
+                .expect("M")
+                .iter()
+                .map(json_numbers)
+                .collect();
             let n = p.len();
             Ref {
-                q: pick(&numbers(&s["q"])),
-                v: pick(&numbers(&s["v"])),
-                a: pick(&numbers(&s["a"])),
-                tau: pick(&numbers(&s["tau"])),
+                q: pick(&json_numbers(&s["q"])),
+                v: pick(&json_numbers(&s["v"])),
+                a: pick(&json_numbers(&s["a"])),
+                tau: pick(&json_numbers(&s["tau"])),
                 m: DMatrix::from_fn(n, n, |i, j| rows[p[i]][p[j]]),
-                nle: pick(&numbers(&s["nle"])),
-                gravity: pick(&numbers(&s["gravity"])),
-                rnea: pick(&numbers(&s["rnea"])),
-                aba: pick(&numbers(&s["aba"])),
+                nle: pick(&json_numbers(&s["nle"])),
+                gravity: pick(&json_numbers(&s["gravity"])),
+                rnea: pick(&json_numbers(&s["rnea"])),
+                aba: pick(&json_numbers(&s["aba"])),
                 kinetic_energy: s["kinetic_energy"].as_f64().expect("number"),
             }
         })

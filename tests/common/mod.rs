@@ -86,3 +86,12 @@ pub fn assert_refusal(args: &[&str], o: &Output, needles: &[&str]) {
         assert!(err.contains(n), "{args:?}: `{n}` not in {err}");
     }
 }
+
+/// The numbers of a JSON array (a reference fixture's vector).
+pub fn json_numbers(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect()
+}
