@@ -89,8 +89,9 @@ pub fn run(args: &UrdfArgs) -> Result<(), CliError> {
                     reason: "is a directory; --out names the URDF file to write",
                 });
             }
+            // Named as given (not its temporary sibling), as `simulate` names its CSV.
             crate::reproduce::write_atomic(out, text.as_bytes()).map_err(|e| CliError::Io {
-                path: e.path,
+                path: out.clone(),
                 source: e.source,
             })
         }

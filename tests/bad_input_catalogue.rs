@@ -852,6 +852,17 @@ const CASES: &[Case] = &[
         ],
         needles: &["--out {D}/outdir", "is a directory", "URDF file"],
     },
+    Case {
+        kind: "cli",
+        files: &[],
+        args: &[
+            "urdf",
+            "{M}/scenarios/tractor-seedbed.toml",
+            "--out",
+            "{D}/missing/tree.urdf",
+        ],
+        needles: &["{D}/missing/tree.urdf:", "No such file or directory"],
+    },
     // A URDF simulation's --out is the CSV file: a directory there is named as such (it
     // was the bare "Is a directory (os error 21)").
     Case {
