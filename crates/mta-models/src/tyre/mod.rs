@@ -31,8 +31,8 @@ pub mod skid;
 
 use std::sync::Arc;
 
-use appell::constraint::{UnknownReference, resolve_body};
-use appell::{BodyId, ForceElement, ForceFault, Model, Vec3, Workspace};
+use appell::constraint::{UnknownReference, resolve_frame};
+use appell::{BodyId, ForceElement, ForceFault, Model, Transform, Vec3, Workspace};
 
 pub use magic::MagicFormula;
 pub use rolling::RollingResistance;
@@ -146,6 +146,9 @@ pub struct Tyre {
     wheel: String,
     spin_joint: String,
     wheel_id: Option<BodyId>,
+    /// The pose of the named frame in the wheel body, when `wheel` names a frame fixed to the
+    /// body rather than the body itself.
+    frame: Option<Transform>,
     spin_u: Option<usize>,
     params: TyreParams,
     side_force: bool,
@@ -157,9 +160,12 @@ pub struct Tyre {
 }
 
 impl Tyre {
-    /// A tyre on `wheel` (spin joint `spin_joint`, spin axis = the wheel body's y axis, body
-    /// frame at the wheel centre) rolling on `terrain`. With `side_force` false the lateral
-    /// force is left to a no-side-slip constraint.
+    /// A tyre on `wheel` (spin joint `spin_joint`) rolling on `terrain`. `wheel` names the
+    /// wheel body, whose frame origin is then the wheel centre and whose y axis the spin axis,
+    /// or a frame fixed to it ([`Model::body_of_frame`]: a link merged into the wheel body by
+    /// a fixed joint, or a user frame) with that origin and y axis — for a wheel described
+    /// otherwise, as a URDF wheel link spinning about its z axis. With `side_force` false the
+    /// lateral force is left to a no-side-slip constraint.
     pub fn new(
         name: impl Into<String>,
         wheel: impl Into<String>,
@@ -173,6 +179,7 @@ impl Tyre {
             wheel: wheel.into(),
             spin_joint: spin_joint.into(),
             wheel_id: None,
+            frame: None,
             spin_u: None,
             params,
             side_force,
@@ -223,8 +230,13 @@ impl Tyre {
         );
         let p = &self.params;
         let pose = ws.pose(body);
-        let c = pose.translation;
-        let axis = pose.rotation.column(1).into_owned();
+        let (c, axis) = match &self.frame {
+            None => (pose.translation, pose.rotation.column(1).into_owned()),
+            Some(x) => (
+                pose.act_point(&x.translation),
+                pose.rotation * x.rotation.column(1),
+            ),
+        };
         let (h, gx, gy) = self.enveloped_ground(c.x, c.y, &axis);
         // The normal N = (-g_x, -g_y, 1) and the forward M = a × N unnormalised: with
         // |a × n| = |M|/|N|, e_x = M/|M| does not wait for n, and the two square roots and
@@ -329,7 +341,8 @@ impl ForceElement for Tyre {
         &self.name
     }
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
-        self.wheel_id = Some(resolve_body(model, &self.wheel)?);
+        let (body, frame) = resolve_frame(model, &self.wheel)?;
+        (self.wheel_id, self.frame) = (Some(body), frame);
         let j = appell::constraint::resolve_one_dof_joint(model, &self.spin_joint)?;
         self.spin_u = Some(j.u_index);
         Ok(())
