@@ -10,8 +10,8 @@
 //! each driven spin joint, so the joint-space force pushes the wheel forward and its carrier
 //! backward.
 
-use appell::constraint::{UnknownReference, resolve_body};
-use appell::{BodyId, ForceElement, ForceFault, Model, Workspace};
+use appell::constraint::{UnknownReference, resolve_frame};
+use appell::{BodyId, ForceElement, ForceFault, Model, Transform, Workspace};
 
 /// A proportional speed governor with feed-forward.
 #[derive(Clone, Debug)]
@@ -19,6 +19,8 @@ pub struct SpeedGovernor {
     name: String,
     reference: String,
     reference_id: Option<BodyId>,
+    /// The pose of the named frame in the reference body, when `reference` names a frame.
+    frame: Option<Transform>,
     joints: Vec<String>,
     columns: Vec<usize>,
     target: f64,
@@ -29,8 +31,9 @@ pub struct SpeedGovernor {
 }
 
 impl SpeedGovernor {
-    /// Governs `reference`'s forward speed to `target` (m/s) with gain `gain` (N m per m/s,
-    /// total) and feed-forward `feed_forward` (N m, total), sharing the torque equally over
+    /// Governs the forward speed of `reference` (a body, or a frame fixed to one) to `target`
+    /// (m/s) with gain `gain` (N m per m/s, total) and feed-forward `feed_forward` (N m,
+    /// total), sharing the torque equally over
     /// the spin joints `joints`, each limited to `max_torque`, with the driveline coupling
     /// `lock` (N m s/rad) pulling each wheel's spin rate towards the mean of the driven wheels.
     #[allow(clippy::too_many_arguments)]
@@ -48,6 +51,7 @@ impl SpeedGovernor {
             name: name.into(),
             reference: reference.into(),
             reference_id: None,
+            frame: None,
             joints,
             columns: Vec::new(),
             target,
@@ -62,12 +66,20 @@ impl SpeedGovernor {
         let total = self.feed_forward + self.gain * (self.target - vx);
         (total / self.joints.len().max(1) as f64).clamp(-self.max_torque, self.max_torque)
     }
-    /// Forward speed of the reference body on the current kinematics.
+    /// Forward speed of the reference on the current kinematics: the velocity of its origin
+    /// along its x axis (the reference body's, or that of the frame fixed to it that
+    /// `reference` names).
     pub fn forward_speed(&self, ws: &Workspace) -> f64 {
         let b = self.reference_id.expect("bound");
         let pose = ws.pose(b);
-        ws.point_velocity(b, &pose.translation)
-            .dot(&pose.rotation.column(0).into_owned())
+        let (origin, forward) = match &self.frame {
+            None => (pose.translation, pose.rotation.column(0).into_owned()),
+            Some(x) => (
+                pose.act_point(&x.translation),
+                pose.rotation * x.rotation.column(0),
+            ),
+        };
+        ws.point_velocity(b, &origin).dot(&forward)
     }
 }
 
@@ -76,7 +88,8 @@ impl ForceElement for SpeedGovernor {
         &self.name
     }
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
-        self.reference_id = Some(resolve_body(model, &self.reference)?);
+        let (body, frame) = resolve_frame(model, &self.reference)?;
+        (self.reference_id, self.frame) = (Some(body), frame);
         self.columns = spin_columns(model, &self.joints)?;
         Ok(())
     }

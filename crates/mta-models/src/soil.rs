@@ -15,7 +15,7 @@
 
 use std::sync::Arc;
 
-use appell::constraint::{UnknownReference, resolve_body};
+use appell::constraint::{UnknownReference, resolve_frame};
 use appell::{BodyId, ForceElement, ForceFault, Model, Vec3, Workspace};
 
 use crate::math::tanh;
@@ -46,7 +46,12 @@ pub struct OpenerSoil {
     name: String,
     body: String,
     body_id: Option<BodyId>,
+    /// The opener points as given, in the axes of the named body or frame.
+    given: Vec<Vec3>,
+    /// The same in the body's axes, and the named frame's forward (x) axis there, when `body`
+    /// names a frame fixed to the body ([`bind`](ForceElement::bind) sets them).
     points: Vec<Vec3>,
+    forward: Option<Vec3>,
     params: SoilParams,
     terrain: Arc<dyn HeightField>,
     /// Per opener: the stiffness and damping shares $k_s/N$, $c_s/N$, the draft per metre of
@@ -87,8 +92,10 @@ pub struct OpenerState {
 }
 
 impl OpenerSoil {
-    /// Soil on the opener points `points` (body axes) of `body`, the parameters shared
-    /// equally among the points.
+    /// Soil on the opener points `points` of `body`, the parameters shared equally among the
+    /// points. `body` names the body (points in its axes, its x axis the forward direction) or
+    /// a frame fixed to it ([`Model::body_of_frame`]: points in the frame's axes, its x axis
+    /// forward).
     pub fn new(
         name: impl Into<String>,
         body: impl Into<String>,
@@ -101,7 +108,9 @@ impl OpenerSoil {
             body: body.into(),
             body_id: None,
             coefficients: Coefficients::new(&params, points.len()),
+            given: points.clone(),
             points,
+            forward: None,
             params,
             terrain,
         }
@@ -116,7 +125,11 @@ impl OpenerSoil {
 
     /// The body's horizontal forward unit vector, shared by its openers.
     fn heading(&self, ws: &Workspace) -> Vec3 {
-        let fwd = ws.pose(self.body_id.expect("bound")).rotation.column(0);
+        let r = &ws.pose(self.body_id.expect("bound")).rotation;
+        let fwd = match &self.forward {
+            None => r.column(0).into_owned(),
+            Some(x) => r * x,
+        };
         // Two quotients by the length (side by side) rather than a reciprocal and products.
         let len = (fwd.x * fwd.x + fwd.y * fwd.y).sqrt();
         Vec3::new(fwd.x / len, fwd.y / len, 0.0)
@@ -166,7 +179,16 @@ impl ForceElement for OpenerSoil {
         &self.name
     }
     fn bind(&mut self, model: &Model) -> Result<(), UnknownReference> {
-        self.body_id = Some(resolve_body(model, &self.body)?);
+        let (body, frame) = resolve_frame(model, &self.body)?;
+        self.body_id = Some(body);
+        // From what was given, so that binding again (a rebuilt model) does not move it twice.
+        self.points.clone_from(&self.given);
+        self.forward = frame.map(|x| {
+            for p in &mut self.points {
+                *p = x.act_point(p);
+            }
+            x.rotation.column(0).into_owned()
+        });
         Ok(())
     }
     fn apply(
