@@ -440,7 +440,7 @@ fn simulate_scenario_file(scenario: PathBuf, o: ScenarioOptions) -> Result<(), C
     });
     if o.json && matches!(result, Ok(_) | Err(CliError::Interrupted { .. })) {
         // The summary just written (complete or marked interrupted), on one line.
-        let path = out.join("summary.json");
+        let path = out.join(mta::scenario_cmd::SUMMARY_JSON);
         let text = read(&path)?;
         let summary: serde_json::Value =
             serde_json::from_str(&text).map_err(|source| CliError::Json { path, source })?;

@@ -74,7 +74,7 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
 /// releases it when the process ends, however it ends); [`CliError::Busy`] if another run
 /// holds it.
 fn lock_folder(dir: &Path) -> Result<std::fs::File, CliError> {
-    let path = dir.join(".mta-lock");
+    let path = dir.join(LOCK_FILE);
     let file = std::fs::OpenOptions::new()
         .create(true)
         .truncate(false)
@@ -133,6 +133,19 @@ pub fn load_scenario_only(
     Ok(Scenario::load(path, overrides)?)
 }
 
+/// The time series a scenario run writes into its folder.
+pub const TIMESERIES_CSV: &str = "timeseries.csv";
+/// The summary a scenario run writes into its folder once it ends.
+pub const SUMMARY_JSON: &str = "summary.json";
+/// The summary's temporary name while it is written (`write_atomic`'s sibling of
+/// [`SUMMARY_JSON`]).
+pub const SUMMARY_TMP: &str = "summary.json.tmp";
+/// The lock a scenario run holds on its folder.
+pub const LOCK_FILE: &str = ".mta-lock";
+/// Every file a scenario run writes into its folder (`mta sweep` checks them before any case
+/// runs).
+pub const RUN_FILES: [&str; 4] = [TIMESERIES_CSV, SUMMARY_JSON, SUMMARY_TMP, LOCK_FILE];
+
 /// Runs the scenario (see the module documentation).
 pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError> {
     let started = Instant::now();
@@ -151,11 +164,11 @@ pub fn simulate_scenario(args: &ScenarioArgs) -> Result<ScenarioOutput, CliError
     crate::error::create_out_dir(&args.out)?;
     // One run at a time in a folder: two would interleave their rows in one file.
     let _lock = lock_folder(&args.out)?;
-    let csv_path = args.out.join("timeseries.csv");
-    let summary_path = args.out.join("summary.json");
+    let csv_path = args.out.join(TIMESERIES_CSV);
+    let summary_path = args.out.join(SUMMARY_JSON);
     // The summary goes through `summary.json.tmp` once the run has ended: a directory there
     // is found now, not after the whole run.
-    let summary_tmp = args.out.join("summary.json.tmp");
+    let summary_tmp = args.out.join(SUMMARY_TMP);
     if summary_tmp.is_dir() {
         return Err(io(&summary_tmp)(std::io::ErrorKind::IsADirectory.into()));
     }

@@ -658,7 +658,7 @@ pub fn run(args: &SweepArgs) -> Result<SweepReport, SweepError> {
                 overrides: c.overrides.join(" "),
                 source: Box::new(source),
             })?;
-        let summary = case_dir(&args.out, c.index).join("summary.json");
+        let summary = case_dir(&args.out, c.index).join(crate::scenario_cmd::SUMMARY_JSON);
         if !summary.is_file() {
             continue;
         }
@@ -822,18 +822,13 @@ fn check_outputs(out: &Path, todo: &[&Case]) -> Result<(), SweepError> {
         if !dir.is_dir() {
             return Err(in_the_way(dir, true));
         }
-        for name in [
-            "timeseries.csv",
-            "summary.json",
-            "summary.json.tmp",
-            ".mta-lock",
-        ] {
+        for name in crate::scenario_cmd::RUN_FILES {
             let path = dir.join(name);
             if path.is_dir() {
                 return Err(in_the_way(path, false));
             }
         }
-        let lock = dir.join(".mta-lock");
+        let lock = dir.join(crate::scenario_cmd::LOCK_FILE);
         std::fs::OpenOptions::new()
             .create(true)
             .truncate(false)
@@ -879,7 +874,7 @@ pub fn write_summary_csv(sweep: &Sweep, cases: &[Case], out: &Path) -> Result<us
     text.push('\n');
     let mut rows = 0;
     for c in cases {
-        let path = case_dir(out, c.index).join("summary.json");
+        let path = case_dir(out, c.index).join(crate::scenario_cmd::SUMMARY_JSON);
         if !path.is_file() {
             continue;
         }
