@@ -72,13 +72,7 @@ impl SpeedGovernor {
     pub fn forward_speed(&self, ws: &Workspace) -> f64 {
         let b = self.reference_id.expect("bound");
         let pose = ws.pose(b);
-        let (origin, forward) = match &self.frame {
-            None => (pose.translation, pose.rotation.column(0).into_owned()),
-            Some(x) => (
-                pose.act_point(&x.translation),
-                pose.rotation * x.rotation.column(0),
-            ),
-        };
+        let (origin, forward) = crate::frames::origin_and_axis(pose, self.frame.as_ref(), 0);
         ws.point_velocity(b, &origin).dot(&forward)
     }
 }

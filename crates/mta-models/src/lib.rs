@@ -96,6 +96,7 @@
 
 pub mod assembly;
 pub mod drive;
+mod frames;
 mod math;
 pub mod modes;
 mod number_text;

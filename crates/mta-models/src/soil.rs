@@ -16,7 +16,7 @@
 use std::sync::Arc;
 
 use appell::constraint::{UnknownReference, resolve_frame};
-use appell::{BodyId, ForceElement, ForceFault, Model, Vec3, Workspace};
+use appell::{BodyId, ForceElement, ForceFault, Model, Transform, Vec3, Workspace};
 
 use crate::math::tanh;
 use crate::terrain::HeightField;
@@ -48,10 +48,10 @@ pub struct OpenerSoil {
     body_id: Option<BodyId>,
     /// The opener points as given, in the axes of the named body or frame.
     given: Vec<Vec3>,
-    /// The same in the body's axes, and the named frame's forward (x) axis there, when `body`
-    /// names a frame fixed to the body ([`bind`](ForceElement::bind) sets them).
+    /// The same in the body's axes, and the named frame's pose in the body when `body` names
+    /// a frame fixed to it (its x axis is the heading; [`bind`](ForceElement::bind) sets them).
     points: Vec<Vec3>,
-    forward: Option<Vec3>,
+    frame: Option<Transform>,
     params: SoilParams,
     terrain: Arc<dyn HeightField>,
     /// Per opener: the stiffness and damping shares $k_s/N$, $c_s/N$, the draft per metre of
@@ -110,7 +110,7 @@ impl OpenerSoil {
             coefficients: Coefficients::new(&params, points.len()),
             given: points.clone(),
             points,
-            forward: None,
+            frame: None,
             params,
             terrain,
         }
@@ -125,11 +125,8 @@ impl OpenerSoil {
 
     /// The body's horizontal forward unit vector, shared by its openers.
     fn heading(&self, ws: &Workspace) -> Vec3 {
-        let r = &ws.pose(self.body_id.expect("bound")).rotation;
-        let fwd = match &self.forward {
-            None => r.column(0).into_owned(),
-            Some(x) => r * x,
-        };
+        let pose = ws.pose(self.body_id.expect("bound"));
+        let (_, fwd) = crate::frames::origin_and_axis(pose, self.frame.as_ref(), 0);
         // Two quotients by the length (side by side) rather than a reciprocal and products.
         let len = (fwd.x * fwd.x + fwd.y * fwd.y).sqrt();
         Vec3::new(fwd.x / len, fwd.y / len, 0.0)
@@ -183,12 +180,12 @@ impl ForceElement for OpenerSoil {
         self.body_id = Some(body);
         // From what was given, so that binding again (a rebuilt model) does not move it twice.
         self.points.clone_from(&self.given);
-        self.forward = frame.map(|x| {
+        if let Some(x) = &frame {
             for p in &mut self.points {
                 *p = x.act_point(p);
             }
-            x.rotation.column(0).into_owned()
-        });
+        }
+        self.frame = frame;
         Ok(())
     }
     fn apply(

@@ -230,13 +230,7 @@ impl Tyre {
         );
         let p = &self.params;
         let pose = ws.pose(body);
-        let (c, axis) = match &self.frame {
-            None => (pose.translation, pose.rotation.column(1).into_owned()),
-            Some(x) => (
-                pose.act_point(&x.translation),
-                pose.rotation * x.rotation.column(1),
-            ),
-        };
+        let (c, axis) = crate::frames::origin_and_axis(pose, self.frame.as_ref(), 1);
         let (h, gx, gy) = self.enveloped_ground(c.x, c.y, &axis);
         // The normal N = (-g_x, -g_y, 1) and the forward M = a × N unnormalised: with
         // |a × n| = |M|/|N|, e_x = M/|M| does not wait for n, and the two square roots and
